@@ -1,0 +1,336 @@
+"""The gymnasium env shared by every task: scene compilation, control, observations, stages, reward,
+``info``, instability handling and exact state snapshots."""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from . import layout
+from .control import ACTION_DIM, ACTION_PER_ARM, ArmController
+from .layout import ARMS
+from .scene import CAMERAS, FINGER_RANGE, DualArmScene, SceneOptions
+from .stages import StageTracker
+from .tasks.base import Task
+
+CONTROL_HZ = 25
+N_SUBSTEPS = 20
+OBS_MODES = ("state", "pixels", "state+pixels")
+REWARD_MODES = ("sparse", "stage", "dense")
+DENSE_SCALE = 0.02
+HOME = {"left": (-0.25, 0.0, 0.25), "right": (0.25, 0.0, 0.25)}
+ACTION_NAMES = tuple(f"{arm}.{n}" for arm in ARMS for n in ("dx", "dy", "dz", "dyaw", "dpitch", "gripper"))
+_MAX_QVEL = 1e3
+
+
+@dataclass
+class EnvSnapshot:
+    """A copyable snapshot of everything that determines the env's future (see ``get_state``)."""
+
+    physics: np.ndarray
+    t: int
+    stage_done_step: np.ndarray
+    task: dict[str, Any]
+    rng: dict[str, Any]
+    unstable: bool = False
+    extras: dict[str, Any] = field(default_factory=dict)
+
+
+class CogWAMEnv(gym.Env):
+    """A dual-arm multi-stage task as a gymnasium env (see the module docs of ``cogwam_rl.envs``)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": CONTROL_HZ}
+
+    def __init__(
+        self,
+        task: Task,
+        *,
+        obs_mode: str = "state",
+        image_size: int = 64,
+        reward_mode: str = "stage",
+        render_mode: str | None = None,
+        render_size: int = 256,
+        max_episode_steps: int | None = None,
+        home_noise: float = 0.01,
+    ) -> None:
+        if obs_mode not in OBS_MODES:
+            raise ValueError(f"unknown obs_mode {obs_mode!r}; valid: {', '.join(OBS_MODES)}")
+        if reward_mode not in REWARD_MODES:
+            raise ValueError(f"unknown reward_mode {reward_mode!r}; valid: {', '.join(REWARD_MODES)}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
+        if image_size < 8 or render_size < 8:
+            raise ValueError(f"image_size and render_size must be at least 8, got {image_size}, {render_size}")
+        self.task = task
+        self.obs_mode, self.reward_mode, self.render_mode = obs_mode, reward_mode, render_mode
+        self.image_size, self.render_size = int(image_size), int(render_size)
+        self.max_episode_steps = int(max_episode_steps or task.max_steps)
+        self.home_noise = float(home_noise)
+        self.n_substeps = N_SUBSTEPS
+        self.control_dt = 1.0 / CONTROL_HZ
+
+        scene = DualArmScene(SceneOptions(image_size=max(self.image_size, self.render_size)))
+        task.build(scene)
+        self.model = mujoco.MjModel.from_xml_string(scene.to_xml())
+        if abs(self.model.opt.timestep * N_SUBSTEPS - self.control_dt) > 1e-9:
+            raise RuntimeError("physics timestep x substeps must equal the 25 Hz control period")
+        self.data = mujoco.MjData(self.model)
+        self.arms = {arm: ArmController(self.model, arm) for arm in ARMS}
+        self._finger_geoms = {
+            arm: np.array([self.model.geom(f"{arm}_finger_{s}").id for s in "ab"]) for arm in ARMS
+        }
+        self._home_q = {}
+        for arm, ctrl in self.arms.items():
+            self._home_q[arm] = ctrl.solve_home(self.model, self.data, HOME[arm])
+        self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        self._state_size = mujoco.mj_stateSize(self.model, self._state_spec)
+        task.bind(self)
+        self.tracker = StageTracker()
+
+        spaces: dict[str, gym.spaces.Space] = {}
+        if "state" in obs_mode.split("+"):
+            spaces["state"] = gym.spaces.Box(-np.inf, np.inf, (layout.STATE_DIM,), np.float32)
+        if "pixels" in obs_mode:
+            for cam in CAMERAS:
+                spaces[f"image_{cam}"] = gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), np.uint8)
+        self.observation_space = gym.spaces.Dict(spaces)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (ACTION_DIM,), np.float32)
+        self._renderer: mujoco.Renderer | None = None
+        self._big_renderer: mujoco.Renderer | None = None
+        self._needs_reset = True
+        self.t = 0
+        self.unstable = False
+        self._contact_cache: tuple[int, np.ndarray] | None = None
+
+    # -- gymnasium API -----------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        mujoco.mj_resetData(self.model, self.data)
+        rng = self.np_random
+        for arm, ctrl in self.arms.items():
+            home = np.asarray(HOME[arm]) + rng.uniform(-self.home_noise, self.home_noise, 3)
+            q = ctrl.solve_home(self.model, self.data, home, seed=self._home_q[arm], iters=15)
+            self.data.qpos[ctrl.qpos_adr] = q
+            self.data.ctrl[ctrl.act_ids] = q
+            self.data.ctrl[ctrl.finger_act] = FINGER_RANGE
+            self.data.qpos[ctrl.finger_qpos] = FINGER_RANGE
+        self.task.failed, self.task.failure_reason = False, ""
+        self.task.reset(rng)
+        mujoco.mj_forward(self.model, self.data)
+        for arm, ctrl in self.arms.items():
+            yaw, pitch, _ = ctrl.ee_euler(self.data)
+            ctrl.set_desired(self.data, ctrl.ee_pos(self.data), yaw, pitch)
+        self.tracker.reset(self.task.stages())
+        self._template = self._slot_template()
+        self.t = 0
+        self.unstable = False
+        self._needs_reset = False
+        self._contact_cache = None
+        return self._observation(), self._info()
+
+    def step(self, action):
+        if self._needs_reset:
+            raise RuntimeError("step() called before reset() or after the episode ended; call reset()")
+        action = self._check_action(action)
+        for i, (_arm, ctrl) in enumerate(self.arms.items()):
+            ctrl.apply(self.model, self.data, action[i * ACTION_PER_ARM : (i + 1) * ACTION_PER_ARM])
+        warnings_before = int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number)
+        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+        self.t += 1
+        self._contact_cache = None
+        self.unstable = self._diverged(warnings_before)
+        newly = 0
+        if not self.unstable:
+            self.task.after_step(self.t)
+            newly = self.tracker.update(self.t)
+        success = self.tracker.success
+        terminated = bool(success or self.task.failed)
+        truncated = bool(not terminated and (self.unstable or self.t >= self.max_episode_steps))
+        self._needs_reset = terminated or truncated
+        return self._observation(), self._reward(newly, success), terminated, truncated, self._info()
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        if self._big_renderer is None:
+            self._big_renderer = mujoco.Renderer(self.model, self.render_size, self.render_size)
+        self._big_renderer.update_scene(self.data, camera="head")
+        return self._big_renderer.render()
+
+    def render_cameras(self, size: int | None = None) -> dict[str, np.ndarray]:
+        """Every camera's ``[H, W, 3]`` uint8 view at ``size`` (default: ``image_size``)."""
+        size = int(size or self.image_size)
+        if size > self.model.vis.global_.offwidth:
+            raise ValueError(f"size {size} exceeds the offscreen buffer {self.model.vis.global_.offwidth}")
+        if size == self.image_size:
+            if self._renderer is None:
+                self._renderer = mujoco.Renderer(self.model, size, size)
+            renderer = self._renderer
+        else:
+            renderer = mujoco.Renderer(self.model, size, size)
+        out = {}
+        for cam in CAMERAS:
+            renderer.update_scene(self.data, camera=cam)
+            out[cam] = renderer.render()
+        if renderer is not self._renderer:
+            renderer.close()
+        return out
+
+    def close(self) -> None:
+        for r in (self._renderer, self._big_renderer):
+            if r is not None:
+                r.close()
+        self._renderer = self._big_renderer = None
+
+    # -- snapshots ---------------------------------------------------------------------------------
+    def get_state(self) -> EnvSnapshot:
+        """Physics (MuJoCo integration state), task state with the stage latches, step count and RNG."""
+        physics = np.empty(self._state_size)
+        mujoco.mj_getState(self.model, self.data, physics, self._state_spec)
+        return EnvSnapshot(
+            physics=physics,
+            t=self.t,
+            stage_done_step=self.tracker.get_state(),
+            task=copy.deepcopy(self.task.get_state()),
+            rng=copy.deepcopy(self.np_random.bit_generator.state),
+            unstable=self.unstable,
+            extras={"needs_reset": self._needs_reset},
+        )
+
+    def set_state(self, snapshot: EnvSnapshot) -> None:
+        """Restores :meth:`get_state` exactly (same future observations for the same actions)."""
+        if not isinstance(snapshot, EnvSnapshot):
+            raise TypeError(f"set_state expects an EnvSnapshot from get_state(), got {type(snapshot).__name__}")
+        if snapshot.physics.shape != (self._state_size,):
+            raise ValueError(
+                f"snapshot physics has shape {snapshot.physics.shape}, this model needs ({self._state_size},)"
+            )
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_setState(self.model, self.data, snapshot.physics, self._state_spec)
+        self.task.set_state(copy.deepcopy(snapshot.task))
+        mujoco.mj_forward(self.model, self.data)
+        self.tracker.reset(self.task.stages())
+        self.tracker.set_state(snapshot.stage_done_step)
+        self.np_random.bit_generator.state = copy.deepcopy(snapshot.rng)
+        self._template = self._slot_template()
+        self.t = snapshot.t
+        self.unstable = snapshot.unstable
+        self._needs_reset = bool(snapshot.extras.get("needs_reset", False))
+        self._contact_cache = None
+
+    # -- queries tasks and experts use -------------------------------------------------------------
+    def contacts(self) -> np.ndarray:
+        """``[ncon, 2]`` geom ids in contact now (cached per control step)."""
+        if self._contact_cache is None or self._contact_cache[0] != self.t:
+            n = self.data.ncon
+            self._contact_cache = (self.t, np.asarray(self.data.contact.geom[:n]).reshape(n, 2))
+        return self._contact_cache[1]
+
+    def touching(self, geoms_a: np.ndarray, geom_b: int) -> np.ndarray:
+        """For each geom in ``geoms_a``: is it in contact with ``geom_b``?"""
+        pairs = self.contacts()
+        hit_b = (pairs == geom_b).any(axis=1)
+        other = np.where(pairs[:, 0] == geom_b, pairs[:, 1], pairs[:, 0])[hit_b]
+        return np.isin(geoms_a, other)
+
+    def grasped(self, arm: str, geom: int) -> bool:
+        """Both fingers of ``arm`` touch ``geom``."""
+        return bool(self.touching(self._finger_geoms[arm], geom).all())
+
+    def touched_by(self, arm: str, geom: int) -> bool:
+        """Either finger of ``arm`` touches ``geom``."""
+        return bool(self.touching(self._finger_geoms[arm], geom).any())
+
+    # -- internals ---------------------------------------------------------------------------------
+    def _check_action(self, action) -> np.ndarray:
+        arr = np.asarray(action)
+        if arr.shape != (ACTION_DIM,):
+            raise ValueError(f"action must have shape ({ACTION_DIM},), got {arr.shape}")
+        if not np.issubdtype(arr.dtype, np.floating):
+            raise ValueError(f"action must be a floating-point array, got dtype {arr.dtype}")
+        bad = np.flatnonzero(~np.isfinite(arr))
+        if bad.size:
+            names = ", ".join(f"{i} ({ACTION_NAMES[i]})" for i in bad)
+            raise ValueError(f"action has non-finite entries at {names}")
+        return np.clip(arr.astype(np.float64), -1.0, 1.0)
+
+    def _diverged(self, warnings_before: int) -> bool:
+        d = self.data
+        if int(d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number) > warnings_before:
+            return True
+        return not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.abs(d.qvel).max() < _MAX_QVEL)
+
+    def _slot_template(self) -> np.ndarray:
+        slots = self.task.slots()
+        if len(slots) > layout.NUM_SLOTS:
+            raise RuntimeError(f"task {self.task.name} has {len(slots)} slots, the layout holds {layout.NUM_SLOTS}")
+        m = self.model
+        self._slot_body = np.array(
+            [m.body(s.body).id if s.body else m.geom_bodyid[m.geom(s.geom).id] for s in slots], dtype=np.int64
+        )
+        self._slot_geom = np.array([m.geom(s.geom).id if s.geom else -1 for s in slots], dtype=np.int64)
+        template = np.zeros((layout.NUM_SLOTS, layout.SLOT_DIM))
+        for k, s in enumerate(slots):
+            layout.slot_vector(template[k], s.obj_type, s.color, np.zeros(3), np.zeros(4), True)
+        return template
+
+    def _state_vector(self) -> np.ndarray:
+        d = self.data
+        proprio = []
+        for ctrl in self.arms.values():
+            proprio += [ctrl.joint_pos(d), [ctrl.opening(d)], ctrl.ee_pos(d), ctrl.ee_quat(d)]
+        slots = self._template.copy()
+        n = len(self._slot_body)
+        pos = d.xpos[self._slot_body]
+        geom_rows = self._slot_geom >= 0
+        pos[geom_rows] = d.geom_xpos[self._slot_geom[geom_rows]]
+        slots[:n, layout._POS0 : layout._POS0 + 3] = pos
+        slots[:n, layout._QUAT0 : layout._QUAT0 + 4] = d.xquat[self._slot_body]
+        vis = self.task.visible().astype(np.float64)
+        slots[:n, : layout._MASK] *= vis[:, None]
+        state = np.concatenate([np.concatenate(proprio), slots.reshape(-1)])
+        return np.nan_to_num(state, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
+
+    def _observation(self) -> dict[str, np.ndarray]:
+        obs: dict[str, np.ndarray] = {}
+        if "state" in self.observation_space.spaces:
+            obs["state"] = self._state_vector()
+        if "pixels" in self.obs_mode:
+            for cam, img in self.render_cameras().items():
+                obs[f"image_{cam}"] = img
+        return obs
+
+    def _reward(self, newly: int, success: bool) -> float:
+        if self.reward_mode == "sparse":
+            return float(success and newly > 0)
+        reward = float(newly) + float(success and newly > 0)
+        if self.reward_mode == "dense":
+            reward += DENSE_SCALE * self.tracker.shaping()
+        return reward
+
+    def _info(self) -> dict[str, Any]:
+        tr = self.tracker
+        return {
+            "task": self.task.name,
+            "variant": self.task.variant,
+            "stage_index": tr.index,
+            "num_stages": tr.num_stages,
+            "stages_done": tr.done.copy(),
+            "stage_done_step": tr.done_step.copy(),
+            "stage_texts": [s.text for s in tr.stages],
+            "subtask": tr.subtask,
+            "completed": tr.completed,
+            "instruction": self.task.instruction,
+            "success": tr.success,
+            "ssr": tr.ssr,
+            "score": tr.score,
+            "unstable": self.unstable,
+            "failed": self.task.failed,
+            "failure_reason": self.task.failure_reason,
+            "t": self.t,
+        }

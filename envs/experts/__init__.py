@@ -1,0 +1,23 @@
+"""Scripted experts, one per task (``make_expert(env)`` picks the env's)."""
+
+from __future__ import annotations
+
+from .base import Expert, make_expert_for
+from .handover import HandoverExpert
+from .sequence_press import SequencePressExpert
+
+EXPERTS: dict[str, type[Expert]] = {"sequence_press": SequencePressExpert, "handover": HandoverExpert}
+
+
+def make_expert(env, *, noise_std: float = 0.0, seed: int | None = None) -> Expert:
+    """The scripted expert for ``env``'s task, with ``reset()`` and ``act(obs, info) -> action``.
+
+    Args:
+        env: an env from :func:`cogwam_rl.envs.make` (wrappers are looked through).
+        noise_std: Gaussian action noise std (DART-style), in normalised action units.
+        seed: seed of the noise generator.
+    """
+    return make_expert_for(env, EXPERTS, noise_std=noise_std, seed=seed)
+
+
+__all__ = ["EXPERTS", "Expert", "make_expert"]

@@ -1,0 +1,37 @@
+"""Expert for ``sequence_press``: press the due button with the arm on its side, pre-position the other."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..base import HOME
+from .base import GRIP_CLOSED, Expert
+
+PRESS_BELOW = 0.01  # pinch target below the cap top: fingertips push the cap through its travel
+HOVER = 0.07
+SPEED = 0.5  # fraction of the top end-effector speed (0.5 m/s)
+
+
+class SequencePressExpert(Expert):
+    def plan(self) -> dict[str, np.ndarray]:
+        task = self.task
+        due = task.order[task.n_pressed :]
+        out: dict[str, np.ndarray] = {}
+        if not due or task.failed:
+            return {arm: self.home(arm, grip=GRIP_CLOSED) for arm in ("left", "right")}
+        color = due[0]
+        arm = task.arm_for(color)
+        top = task.button_top(color)
+        # hover over the first button while the panel is lit (the buttons are locked until it goes dark)
+        target = top + np.array([0, 0, HOVER]) if task.lit else top - np.array([0, 0, PRESS_BELOW])
+        out[arm] = self.transit(arm, target, grip=GRIP_CLOSED, safe_z=top[2] + HOVER, speed=SPEED)
+        other = "right" if arm == "left" else "left"
+        upcoming = [c for c in due[1:] if task.arm_for(c) == other]
+        if upcoming:
+            nxt = task.button_top(upcoming[0])
+            out[other] = self.transit(
+                other, nxt + np.array([0, 0, HOVER]), grip=GRIP_CLOSED, safe_z=nxt[2] + HOVER, speed=SPEED
+            )
+        else:
+            out[other] = self.transit(other, HOME[other], grip=GRIP_CLOSED, safe_z=HOME[other][2], speed=SPEED)
+        return out

@@ -1,0 +1,11 @@
+"""Task registry: one module per task, each a :class:`~cogwam_rl.envs.tasks.base.Task` subclass."""
+
+from __future__ import annotations
+
+from .base import Slot, Task
+from .handover import Handover
+from .sequence_press import SequencePress
+
+TASKS: dict[str, type[Task]] = {cls.name: cls for cls in (SequencePress, Handover)}
+
+__all__ = ["TASKS", "Handover", "SequencePress", "Slot", "Task"]

@@ -1,0 +1,173 @@
+"""``sequence_press``: watch a lit panel show a colour order, then press the buttons in that order.
+
+The panel lights 3-4 lamps with the order, all at once, for the first four replanning intervals (40
+control steps), then goes dark. The first stage is observing it; it completes at the end of the first
+replanning interval (step 10), while the panel is still lit, so the UPDATE that records it can see the
+order (paper App. C: the memory is where the order lives from then on). After the panel goes dark
+nothing in the observation shows the order or which presses are done: buttons spring back, dark lamps
+report zeros. The buttons are locked (their slide joints have no travel) while the panel is lit, so
+every press happens from memory. Pressing a button that is not due (out of order, or not in the order) fails the episode;
+pressing an already-pressed colour again is ignored.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..layout import DARK_RGBA, RGBA
+from ..scene import DualArmScene
+from ..stages import Stage
+from .base import Slot, Task
+
+BUTTON_COLORS = ("red", "green", "blue", "yellow")
+BUTTON_X = (-0.21, -0.09, 0.09, 0.21)
+BUTTON_Y = -0.02
+PANEL_POS = (0.0, 0.3, 0.0)
+SHOW_STEPS = 40
+OBSERVE_STEP = 10
+PRESS_DEPTH = 0.007
+RELEASE_DEPTH = 0.003
+CAP_TOP = 0.032  # cap top above the housing origin
+INSTRUCTIONS = (
+    "press the buttons in the order shown on the panel",
+    "watch the panel and then press the buttons in the same order",
+    "remember the colour order on the panel and press the buttons in that order",
+)
+
+
+def button_arm(x: float) -> str:
+    """Which arm presses a button: the one on its side of the table."""
+    return "left" if x < 0 else "right"
+
+
+class SequencePress(Task):
+    name = "sequence_press"
+    max_steps = 360
+    description = "memorise a colour order shown for 40 steps, then press the buttons in that order"
+
+    def build(self, scene: DualArmScene) -> None:
+        for color, x in zip(BUTTON_COLORS, BUTTON_X, strict=True):
+            scene.add_button(f"button_{color}", color, (x, BUTTON_Y, 0.0))
+        scene.add_panel("panel", len(BUTTON_COLORS), PANEL_POS)
+
+    def bind(self, env) -> None:
+        super().bind(env)
+        m = self.model
+        self._button_qpos = np.array([m.joint(f"button_{c}").qposadr[0] for c in BUTTON_COLORS])
+        self._housing = np.array([m.body(f"button_{c}_housing").id for c in BUTTON_COLORS])
+        self._housing_pos0 = m.body_pos[self._housing].copy()
+        self._lamps = np.array([m.geom(f"panel_lamp{i}").id for i in range(len(BUTTON_COLORS))])
+        self._button_joints = np.array([m.joint(f"button_{c}").id for c in BUTTON_COLORS])
+        self._travel = m.jnt_range[self._button_joints].copy()
+        self.order: list[str] = list(BUTTON_COLORS[:3])
+        self.offsets = np.zeros((len(BUTTON_COLORS), 2))
+        self.n_pressed = 0
+        self.down = np.zeros(len(BUTTON_COLORS), dtype=bool)
+        self.t = 0
+
+    # -- episode -----------------------------------------------------------------------------------
+    def reset(self, rng: np.random.Generator) -> None:
+        n = int(rng.integers(3, 5))
+        self.order = [BUTTON_COLORS[i] for i in rng.permutation(len(BUTTON_COLORS))[:n]]
+        self.offsets = rng.uniform(-0.01, 0.01, size=(len(BUTTON_COLORS), 2))
+        self.instruction = INSTRUCTIONS[int(rng.integers(len(INSTRUCTIONS)))]
+        self.n_pressed = 0
+        self.down[:] = False
+        self.t = 0
+        self._apply_model()
+
+    def _apply_model(self) -> None:
+        pos = self._housing_pos0.copy()
+        pos[:, :2] += self.offsets
+        self.model.body_pos[self._housing] = pos
+        lit = self.lit
+        locked = np.array([-1e-4, 0.0])
+        self.model.jnt_range[self._button_joints] = locked if lit else self._travel
+        for i, geom in enumerate(self._lamps):
+            on = lit and i < len(self.order)
+            self.model.geom_rgba[geom] = RGBA[self.order[i]] if on else DARK_RGBA
+
+    @property
+    def lit(self) -> bool:
+        """The panel shows the order (and the buttons are locked)."""
+        return self.t < SHOW_STEPS
+
+    def button_pos(self, color: str) -> np.ndarray:
+        """World position of the top of a button's cap."""
+        body = self.model.body(f"button_{color}").id
+        return self.data.xpos[body] + np.array([0.0, 0.0, 0.008])
+
+    def button_top(self, color: str) -> np.ndarray:
+        """World position of the top of a button's cap at rest (it does not move when pressed)."""
+        housing = self._housing[BUTTON_COLORS.index(color)]
+        return self.data.xpos[housing] + np.array([0.0, 0.0, CAP_TOP])
+
+    def arm_for(self, color: str) -> str:
+        return button_arm(float(self.button_top(color)[0]))
+
+    def stages(self) -> list[Stage]:
+        stages = [
+            Stage(f"observe the order: {', '.join(self.order)}", lambda: self.t >= OBSERVE_STEP, weight=0.5)
+        ]
+        for k, color in enumerate(self.order):
+            arm = self.arm_for(color)
+            stages.append(
+                Stage(
+                    f"{arm} arm: press the {color} button",
+                    lambda k=k: self.n_pressed > k,
+                    shaping=lambda c=color, a=arm: float(
+                        np.linalg.norm(self.env.arms[a].ee_pos(self.data) - self.button_pos(c))
+                    ),
+                )
+            )
+        return stages
+
+    def slots(self) -> list[Slot]:
+        buttons = [Slot(f"button_{c}", "button", c, body=f"button_{c}") for c in BUTTON_COLORS]
+        lamps = [
+            Slot(f"lamp{i}", "lamp", self.order[i] if i < len(self.order) else None, geom=f"panel_lamp{i}")
+            for i in range(len(BUTTON_COLORS))
+        ]
+        return buttons + lamps
+
+    def visible(self) -> np.ndarray:
+        lamps = [self.lit and i < len(self.order) for i in range(len(BUTTON_COLORS))]
+        return np.array([True] * len(BUTTON_COLORS) + lamps, dtype=bool)
+
+    def after_step(self, t: int) -> None:
+        self.t = t
+        if t == SHOW_STEPS:
+            self._apply_model()  # the panel goes dark, the buttons unlock
+        depth = -self.data.qpos[self._button_qpos]
+        pressed_now = np.where(self.down, depth > RELEASE_DEPTH, depth > PRESS_DEPTH)
+        for i in np.flatnonzero(pressed_now & ~self.down):
+            color = BUTTON_COLORS[i]
+            if color in self.order[: self.n_pressed]:
+                continue  # pressing a finished colour again is harmless
+            if self.n_pressed < len(self.order) and color == self.order[self.n_pressed]:
+                self.n_pressed += 1
+            else:
+                self.fail(f"pressed the {color} button out of order")
+        self.down = pressed_now
+
+    # -- snapshots ---------------------------------------------------------------------------------
+    def get_state(self) -> dict[str, Any]:
+        return {
+            **super().get_state(),
+            "order": list(self.order),
+            "offsets": self.offsets.copy(),
+            "n_pressed": self.n_pressed,
+            "down": self.down.copy(),
+            "t": self.t,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        super().set_state(state)
+        self.order = list(state["order"])
+        self.offsets = np.array(state["offsets"])
+        self.n_pressed = int(state["n_pressed"])
+        self.down = np.array(state["down"], dtype=bool)
+        self.t = int(state["t"])
+        self._apply_model()
