@@ -62,14 +62,14 @@ def make(
         render_mode: ``None`` or ``"rgb_array"`` (head camera at ``render_size``).
         **kwargs: ``render_size``, ``max_episode_steps``, ``home_noise`` (see :class:`CogWAMEnv`).
     """
-    return CogWAMEnv(
-        _task_class(task)(variant),
-        obs_mode=obs_mode,
-        image_size=image_size,
-        reward_mode=reward_mode,
-        render_mode=render_mode,
-        **kwargs,
+    options = dict(obs_mode=obs_mode, image_size=image_size, reward_mode=reward_mode, render_mode=render_mode)
+    env = CogWAMEnv(_task_class(task)(variant), **options, **kwargs)
+    env.spec = gym.envs.registration.EnvSpec(
+        id=gym_id(task),
+        entry_point="cogwam_rl.envs:make",
+        kwargs={"task": task, "variant": variant, **options, **kwargs},
     )
+    return env
 
 
 def gym_id(task: str) -> str:

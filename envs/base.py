@@ -26,6 +26,7 @@ DENSE_SCALE = 0.02
 HOME = {"left": (-0.25, 0.0, 0.25), "right": (0.25, 0.0, 0.25)}
 ACTION_NAMES = tuple(f"{arm}.{n}" for arm in ARMS for n in ("dx", "dy", "dz", "dyaw", "dpitch", "gripper"))
 _MAX_QVEL = 1e3
+STATE_BOUND = 10.0  # every state entry is a position (m), angle (rad), quaternion or flag: |x| < 10
 
 
 @dataclass
@@ -81,12 +82,11 @@ class CogWAMEnv(gym.Env):
             raise RuntimeError("physics timestep x substeps must equal the 25 Hz control period")
         self.data = mujoco.MjData(self.model)
         self.arms = {arm: ArmController(self.model, arm) for arm in ARMS}
-        self._finger_geoms = {
-            arm: np.array([self.model.geom(f"{arm}_finger_{s}").id for s in "ab"]) for arm in ARMS
-        }
+        self._finger_geoms = {arm: tuple(self.model.geom(f"{arm}_finger_{s}").id for s in "ab") for arm in ARMS}
         self._home_q = {}
         for arm, ctrl in self.arms.items():
             self._home_q[arm] = ctrl.solve_home(self.model, self.data, HOME[arm])
+        self._gather = self._proprio_gather()
         self._state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
         self._state_size = mujoco.mj_stateSize(self.model, self._state_spec)
         task.bind(self)
@@ -94,7 +94,7 @@ class CogWAMEnv(gym.Env):
 
         spaces: dict[str, gym.spaces.Space] = {}
         if "state" in obs_mode.split("+"):
-            spaces["state"] = gym.spaces.Box(-np.inf, np.inf, (layout.STATE_DIM,), np.float32)
+            spaces["state"] = gym.spaces.Box(-STATE_BOUND, STATE_BOUND, (layout.STATE_DIM,), np.float32)
         if "pixels" in obs_mode:
             for cam in CAMERAS:
                 spaces[f"image_{cam}"] = gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), np.uint8)
@@ -105,7 +105,7 @@ class CogWAMEnv(gym.Env):
         self._needs_reset = True
         self.t = 0
         self.unstable = False
-        self._contact_cache: tuple[int, np.ndarray] | None = None
+        self._contact_cache: tuple[int, frozenset] | None = None
 
     # -- gymnasium API -----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -137,13 +137,14 @@ class CogWAMEnv(gym.Env):
         if self._needs_reset:
             raise RuntimeError("step() called before reset() or after the episode ended; call reset()")
         action = self._check_action(action)
-        for i, (_arm, ctrl) in enumerate(self.arms.items()):
-            ctrl.apply(self.model, self.data, action[i * ACTION_PER_ARM : (i + 1) * ACTION_PER_ARM])
-        warnings_before = int(self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number)
+        values = action.tolist()
+        for k, ctrl in enumerate(self.arms.values()):
+            ctrl.apply(self.model, self.data, values[k * ACTION_PER_ARM : (k + 1) * ACTION_PER_ARM])
+        time_before = self.data.time
         mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
         self.t += 1
         self._contact_cache = None
-        self.unstable = self._diverged(warnings_before)
+        self.unstable = self._diverged(time_before)
         newly = 0
         if not self.unstable:
             self.task.after_step(self.t)
@@ -224,46 +225,64 @@ class CogWAMEnv(gym.Env):
         self._contact_cache = None
 
     # -- queries tasks and experts use -------------------------------------------------------------
-    def contacts(self) -> np.ndarray:
-        """``[ncon, 2]`` geom ids in contact now (cached per control step)."""
+    def contacts(self) -> frozenset[tuple[int, int]]:
+        """Geom-id pairs ``(low, high)`` in contact now (built once per control step)."""
         if self._contact_cache is None or self._contact_cache[0] != self.t:
             n = self.data.ncon
-            self._contact_cache = (self.t, np.asarray(self.data.contact.geom[:n]).reshape(n, 2))
+            pairs = np.sort(np.asarray(self.data.contact.geom[:n]).reshape(n, 2), axis=1).tolist()
+            self._contact_cache = (self.t, frozenset(map(tuple, pairs)))
         return self._contact_cache[1]
 
-    def touching(self, geoms_a: np.ndarray, geom_b: int) -> np.ndarray:
-        """For each geom in ``geoms_a``: is it in contact with ``geom_b``?"""
-        pairs = self.contacts()
-        hit_b = (pairs == geom_b).any(axis=1)
-        other = np.where(pairs[:, 0] == geom_b, pairs[:, 1], pairs[:, 0])[hit_b]
-        return np.isin(geoms_a, other)
+    def in_contact(self, geom_a: int, geom_b: int) -> bool:
+        return (min(geom_a, geom_b), max(geom_a, geom_b)) in self.contacts()
 
     def grasped(self, arm: str, geom: int) -> bool:
         """Both fingers of ``arm`` touch ``geom``."""
-        return bool(self.touching(self._finger_geoms[arm], geom).all())
+        fa, fb = self._finger_geoms[arm]
+        return self.in_contact(fa, geom) and self.in_contact(fb, geom)
 
     def touched_by(self, arm: str, geom: int) -> bool:
         """Either finger of ``arm`` touches ``geom``."""
-        return bool(self.touching(self._finger_geoms[arm], geom).any())
+        fa, fb = self._finger_geoms[arm]
+        return self.in_contact(fa, geom) or self.in_contact(fb, geom)
 
     # -- internals ---------------------------------------------------------------------------------
     def _check_action(self, action) -> np.ndarray:
         arr = np.asarray(action)
         if arr.shape != (ACTION_DIM,):
             raise ValueError(f"action must have shape ({ACTION_DIM},), got {arr.shape}")
-        if not np.issubdtype(arr.dtype, np.floating):
+        if arr.dtype.kind != "f":
             raise ValueError(f"action must be a floating-point array, got dtype {arr.dtype}")
-        bad = np.flatnonzero(~np.isfinite(arr))
-        if bad.size:
+        if not np.isfinite(arr).all():
+            bad = np.flatnonzero(~np.isfinite(arr))
             names = ", ".join(f"{i} ({ACTION_NAMES[i]})" for i in bad)
             raise ValueError(f"action has non-finite entries at {names}")
-        return np.clip(arr.astype(np.float64), -1.0, 1.0)
+        return np.clip(arr, -1.0, 1.0).astype(np.float64)
 
-    def _diverged(self, warnings_before: int) -> bool:
+    def _diverged(self, time_before: float) -> bool:
+        """The solver diverged: MuJoCo reset the data after a bad acceleration (sim time went back), or
+        velocities are NaN/inf/huge (a NaN fails the comparison too; finite bounded velocities keep
+        the integrated positions finite)."""
         d = self.data
-        if int(d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number) > warnings_before:
+        if d.time < time_before + 0.5 * self.control_dt:
             return True
-        return not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all() and np.abs(d.qvel).max() < _MAX_QVEL)
+        return not bool(np.abs(d.qvel).max() < _MAX_QVEL)
+
+    def _proprio_gather(self) -> dict[str, np.ndarray]:
+        """Index arrays that copy the proprioceptive part of the state in a few vectorised writes."""
+        per, arms = layout.PROPRIO_PER_ARM, list(self.arms.values())
+        base = [k * per for k in range(len(arms))]
+        return {
+            "joint_dst": np.concatenate([np.arange(b, b + 6) for b in base]),
+            "joint_src": np.concatenate([a.qpos_adr for a in arms]),
+            "grip_dst": np.array([b + 6 for b in base]),
+            "finger_a": np.array([a.finger_qpos[0] for a in arms]),
+            "finger_b": np.array([a.finger_qpos[1] for a in arms]),
+            "ee_dst": np.stack([np.arange(b + 7, b + 10) for b in base]),
+            "sites": np.array([a.site_id for a in arms]),
+            "quat_dst": np.stack([np.arange(b + 10, b + 14) for b in base]),
+            "flanges": np.array([a.flange_body for a in arms]),
+        }
 
     def _slot_template(self) -> np.ndarray:
         slots = self.task.slots()
@@ -274,27 +293,33 @@ class CogWAMEnv(gym.Env):
             [m.body(s.body).id if s.body else m.geom_bodyid[m.geom(s.geom).id] for s in slots], dtype=np.int64
         )
         self._slot_geom = np.array([m.geom(s.geom).id if s.geom else -1 for s in slots], dtype=np.int64)
+        self._geom_rows = self._slot_geom >= 0
+        self._state_buf = np.zeros(layout.STATE_DIM)
+        self._slot_view = self._state_buf[layout.PROPRIO_DIM :].reshape(layout.NUM_SLOTS, layout.SLOT_DIM)
         template = np.zeros((layout.NUM_SLOTS, layout.SLOT_DIM))
         for k, s in enumerate(slots):
             layout.slot_vector(template[k], s.obj_type, s.color, np.zeros(3), np.zeros(4), True)
         return template
 
     def _state_vector(self) -> np.ndarray:
-        d = self.data
-        proprio = []
-        for ctrl in self.arms.values():
-            proprio += [ctrl.joint_pos(d), [ctrl.opening(d)], ctrl.ee_pos(d), ctrl.ee_quat(d)]
-        slots = self._template.copy()
+        """The ``[STATE_DIM]`` layout of ``envs/layout.py``, written into a preallocated buffer."""
+        d, out, g = self.data, self._state_buf, self._gather
+        out[g["joint_dst"]] = d.qpos[g["joint_src"]]
+        out[g["grip_dst"]] = d.qpos[g["finger_a"]] + d.qpos[g["finger_b"]]
+        out[g["ee_dst"]] = d.site_xpos[g["sites"]]
+        out[g["quat_dst"]] = d.xquat[g["flanges"]]
+        slots = self._slot_view
+        slots[:] = self._template
         n = len(self._slot_body)
         pos = d.xpos[self._slot_body]
-        geom_rows = self._slot_geom >= 0
-        pos[geom_rows] = d.geom_xpos[self._slot_geom[geom_rows]]
+        if self._geom_rows.any():
+            pos[self._geom_rows] = d.geom_xpos[self._slot_geom[self._geom_rows]]
         slots[:n, layout._POS0 : layout._POS0 + 3] = pos
         slots[:n, layout._QUAT0 : layout._QUAT0 + 4] = d.xquat[self._slot_body]
-        vis = self.task.visible().astype(np.float64)
-        slots[:n, : layout._MASK] *= vis[:, None]
-        state = np.concatenate([np.concatenate(proprio), slots.reshape(-1)])
-        return np.nan_to_num(state, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32)
+        slots[:n, : layout._MASK] *= self.task.visible()[:, None]
+        if self.unstable:
+            np.nan_to_num(out, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
+        return np.clip(out, -STATE_BOUND, STATE_BOUND).astype(np.float32)
 
     def _observation(self) -> dict[str, np.ndarray]:
         obs: dict[str, np.ndarray] = {}
@@ -320,9 +345,9 @@ class CogWAMEnv(gym.Env):
             "variant": self.task.variant,
             "stage_index": tr.index,
             "num_stages": tr.num_stages,
-            "stages_done": tr.done.copy(),
+            "stages_done": tr.done,
             "stage_done_step": tr.done_step.copy(),
-            "stage_texts": [s.text for s in tr.stages],
+            "stage_texts": list(tr.texts),
             "subtask": tr.subtask,
             "completed": tr.completed,
             "instruction": self.task.instruction,

@@ -24,6 +24,8 @@ step) keeps the orientation from drifting while the arm translates; it is kept w
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -48,22 +50,31 @@ _R0 = np.diag([-1.0, 1.0, -1.0])  # gripper pointing down in the arm's base fram
 
 
 def euler_to_matrix(yaw: float, pitch: float, roll: float) -> np.ndarray:
-    """Arm-frame rotation of the gripper for (yaw, pitch, roll); identity Euler = pointing down."""
-    cy, sy = np.cos(yaw), np.sin(yaw)
-    cp, sp = np.cos(-pitch), np.sin(-pitch)
-    cr, sr = np.cos(roll), np.sin(roll)
-    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    return rz @ ry @ rx @ _R0
+    """Arm-frame rotation of the gripper for (yaw, pitch, roll); identity Euler = pointing down.
+
+    ``Rz(yaw) @ Ry(-pitch) @ Rx(roll) @ R0`` written out (this runs twice per control step).
+    """
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    cp, sp = math.cos(pitch), -math.sin(pitch)
+    cr, sr = math.cos(roll), math.sin(roll)
+    # Rz Ry Rx (ZYX), then right-multiplied by R0 = diag(-1, 1, -1): negate columns 0 and 2.
+    return np.array(
+        [
+            [-cy * cp, cy * sp * sr - sy * cr, -(cy * sp * cr + sy * sr)],
+            [-sy * cp, sy * sp * sr + cy * cr, -(sy * sp * cr - cy * sr)],
+            [sp, cp * sr, -cp * cr],
+        ]
+    )
 
 
 def matrix_to_euler(rot: np.ndarray) -> tuple[float, float, float]:
     """Inverse of :func:`euler_to_matrix` (ZYX decomposition)."""
-    m = rot @ _R0
-    yaw = float(np.arctan2(m[1, 0], m[0, 0]))
-    pitch = float(np.arcsin(np.clip(m[2, 0], -1.0, 1.0)))
-    roll = float(np.arctan2(m[2, 1], m[2, 2]))
+    # m = rot @ R0 only needs columns 0 and 2 negated; read the entries the decomposition uses.
+    m10, m00, m20 = -rot[1, 0], -rot[0, 0], -rot[2, 0]
+    m21, m22 = rot[2, 1], -rot[2, 2]
+    yaw = math.atan2(m10, m00)
+    pitch = math.asin(max(-1.0, min(1.0, m20)))
+    roll = math.atan2(m21, m22)
     return yaw, pitch, roll
 
 
@@ -77,7 +88,26 @@ def rotation_error(r_des: np.ndarray, r_cur: np.ndarray) -> np.ndarray:
 
 
 def wrap_angle(a: float) -> float:
-    return float((a + np.pi) % (2 * np.pi) - np.pi)
+    return float((a + math.pi) % (2 * math.pi) - math.pi)
+
+
+def _qmul(a, b) -> tuple[float, float, float, float]:
+    """Hamilton product of (w, x, y, z) quaternions given as sequences of floats."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
+
+
+def _as_slice(idx: np.ndarray) -> slice | np.ndarray:
+    idx = np.asarray(idx)
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
 
 
 class ArmController:
@@ -93,6 +123,9 @@ class ArmController:
         self.finger_qpos = np.array([model.joint(f"{arm}_finger_{s}").qposadr[0] for s in "ab"])
         self.finger_act = np.array([model.actuator(f"{arm}_finger_{s}").id for s in "ab"])
         self.site_id = model.site(f"{arm}_pinch").id
+        self.flange_body = model.body(f"{arm}_link{ARM_DOF}").id
+        if np.any(model.site_quat[self.site_id] != [1, 0, 0, 0]):
+            raise RuntimeError("the pinch site must not be rotated relative to the flange")
         base = model.body(f"{arm}_base").id
         self.base_rot = np.array(model.body_quat[base])
         rot = np.empty(9)
@@ -101,6 +134,24 @@ class ArmController:
         self.workspace = WORKSPACE[arm]
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
+        self._jac = np.zeros((6, ARM_DOF))
+        self._err = np.zeros(6)
+        self._sol = np.zeros(6)
+        self._damp = DLS_DAMPING**2 * np.eye(6)
+        self._qbase = tuple(float(v) for v in model.body_quat[base])
+        if abs(self._qbase[1]) > 1e-9 or abs(self._qbase[2]) > 1e-9:
+            raise RuntimeError("arm bases may only be rotated about the vertical axis")
+        base_yaw = 2.0 * math.atan2(self._qbase[3], self._qbase[0])
+        self._base_cos, self._base_sin = math.cos(base_yaw), math.sin(base_yaw)
+        self._ws_lo = self.workspace[0].tolist()
+        self._ws_hi = self.workspace[1].tolist()
+        # Contiguous slices where the model allows (it does for the scene builder's arms): cheaper than
+        # fancy indexing on the hot path.
+        self.qs = _as_slice(self.qpos_adr)
+        self.dofs = _as_slice(self.dof_adr)
+        self.act = _as_slice(self.act_ids)
+        k = ARMS.index(arm) * USERDATA_PER_ARM
+        self._ud = slice(k, k + USERDATA_PER_ARM)
 
     # -- reading the arm ---------------------------------------------------------------------------
     def ee_pos(self, data: mujoco.MjData) -> np.ndarray:
@@ -113,12 +164,11 @@ class ArmController:
         return matrix_to_euler(self.base_R.T @ self.ee_rot(data))
 
     def ee_quat(self, data: mujoco.MjData) -> np.ndarray:
-        quat = np.empty(4)
-        mujoco.mju_mat2Quat(quat, data.site_xmat[self.site_id])
-        return quat
+        """(w, x, y, z) of the pinch frame (= the flange body's frame; the site adds no rotation)."""
+        return data.xquat[self.flange_body].copy()
 
     def joint_pos(self, data: mujoco.MjData) -> np.ndarray:
-        return data.qpos[self.qpos_adr].copy()
+        return data.qpos[self.qs].copy()
 
     def opening(self, data: mujoco.MjData) -> float:
         return float(data.qpos[self.finger_qpos].sum())
@@ -127,16 +177,56 @@ class ArmController:
     def pose_targets(
         self, model: mujoco.MjModel, data: mujoco.MjData, pos: np.ndarray, yaw: float, pitch: float
     ) -> np.ndarray:
-        """Joint targets ``[6]`` that move the pinch site toward (pos, yaw, pitch, roll=0)."""
-        pos = np.clip(pos, self.workspace[0], self.workspace[1])
-        r_des = self.base_R @ euler_to_matrix(yaw, np.clip(pitch, -PITCH_LIMIT, PITCH_LIMIT), 0.0)
-        err = np.concatenate([pos - data.site_xpos[self.site_id], rotation_error(r_des, self.ee_rot(data))])
+        """Joint targets ``[6]`` that move the pinch site toward (pos, yaw, pitch, roll=0): one damped
+        least-squares step ``dq = J^T (J J^T + lambda^2 I)^-1 e`` on the 6-D pose error ``e``."""
+        pos = np.minimum(np.maximum(pos, self.workspace[0]), self.workspace[1])
+        pitch = max(-PITCH_LIMIT, min(PITCH_LIMIT, pitch))
+        r_des = self.base_R @ euler_to_matrix(yaw, pitch, 0.0)
+        err = self._err
+        err[:3] = pos - data.site_xpos[self.site_id]
+        err[3:] = rotation_error(r_des, data.site_xmat[self.site_id].reshape(3, 3))
         mujoco.mj_jacSite(model, data, self._jacp, self._jacr, self.site_id)
-        jac = np.vstack([self._jacp[:, self.dof_adr], self._jacr[:, self.dof_adr]])
-        dq = jac.T @ np.linalg.solve(jac @ jac.T + DLS_DAMPING**2 * np.eye(6), err)
-        dq = np.clip(dq, -MAX_JOINT_STEP, MAX_JOINT_STEP)
-        q = data.qpos[self.qpos_adr] + dq
-        return np.clip(q, self.range[:, 0], self.range[:, 1])
+        jac = self._jac
+        jac[:3] = self._jacp[:, self.dofs]
+        jac[3:] = self._jacr[:, self.dofs]
+        gram = jac @ jac.T + self._damp
+        mujoco.mju_cholFactor(gram, 0.0)
+        mujoco.mju_cholSolve(self._sol, gram, err)
+        dq = jac.T @ self._sol
+        np.clip(dq, -MAX_JOINT_STEP, MAX_JOINT_STEP, out=dq)
+        q = data.qpos[self.qs] + dq
+        return np.minimum(np.maximum(q, self.range[:, 0]), self.range[:, 1])
+
+    def fast_targets(
+        self, model: mujoco.MjModel, data: mujoco.MjData, pos: list[float], yaw: float, pitch: float
+    ) -> np.ndarray:
+        """Same as :meth:`pose_targets` with ``pos`` already inside the workspace, written with scalar
+        quaternion maths: this runs for both arms every control step, where numpy's per-call overhead
+        on 3-vectors would cost more than the physics it drives (``cogwam-rl bench env``)."""
+        # desired orientation: q_base * q_z(yaw) * q_y(-pitch) * q_R0, with q_R0 = (0, 0, 1, 0)
+        cz, sz = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+        cy, sy = math.cos(-0.5 * pitch), math.sin(-0.5 * pitch)
+        w, x, y, z = cz * cy, -sz * sy, cz * sy, sz * cy
+        q_des = _qmul(self._qbase, (-y, -z, w, x))
+        cw, cx, cyy, czz = data.xquat[self.flange_body].tolist()
+        ew, ex, ey, ez = _qmul(q_des, (cw, -cx, -cyy, -czz))
+        if ew < 0.0:
+            ew, ex, ey, ez = -ew, -ex, -ey, -ez
+        norm = math.sqrt(ex * ex + ey * ey + ez * ez)
+        scale = 2.0 * math.atan2(norm, ew) / norm if norm > 1e-12 else 2.0
+        cur = data.site_xpos[self.site_id].tolist()
+        err = self._err
+        err[:] = (pos[0] - cur[0], pos[1] - cur[1], pos[2] - cur[2], ex * scale, ey * scale, ez * scale)
+        mujoco.mj_jacSite(model, data, self._jacp, self._jacr, self.site_id)
+        jac = self._jac
+        jac[:3] = self._jacp[:, self.dofs]
+        jac[3:] = self._jacr[:, self.dofs]
+        gram = jac @ jac.T + self._damp
+        mujoco.mju_cholFactor(gram, 0.0)
+        mujoco.mju_cholSolve(self._sol, gram, err)
+        dq = jac.T @ self._sol
+        q = data.qpos[self.qs] + np.minimum(np.maximum(dq, -MAX_JOINT_STEP), MAX_JOINT_STEP)
+        return np.minimum(np.maximum(q, self.range[:, 0]), self.range[:, 1])
 
     def _userdata(self, data: mujoco.MjData) -> np.ndarray:
         k = ARMS.index(self.arm) * USERDATA_PER_ARM
@@ -149,22 +239,29 @@ class ArmController:
         u = self._userdata(data)
         return u[:3].copy(), float(u[3]), float(u[4])
 
-    def apply(self, model: mujoco.MjModel, data: mujoco.MjData, action: np.ndarray) -> None:
-        """Writes joint and finger targets into ``data.ctrl`` for one arm's ``[6]`` action slice."""
-        u = self._userdata(data)
-        cur = data.site_xpos[self.site_id]
-        yaw, pitch, _ = self.ee_euler(data)
+    def apply(self, model: mujoco.MjModel, data: mujoco.MjData, action) -> None:
+        """Writes joint and finger targets into ``data.ctrl`` for one arm's 6 action entries (floats)."""
+        a = action.tolist() if isinstance(action, np.ndarray) else list(action)
+        ud = data.userdata[self._ud].tolist()
+        cur = data.site_xpos[self.site_id].tolist()
+        r = data.site_xmat[self.site_id].tolist()
+        # arm-frame rotation = Rz(-base_yaw) @ world rotation; only its first column is needed
+        c, s = self._base_cos, self._base_sin
+        l00, l10, l20 = c * r[0] + s * r[3], -s * r[0] + c * r[3], r[6]
+        yaw = math.atan2(-l10, -l00)
+        pitch = math.asin(max(-1.0, min(1.0, -l20)))
         lead_p, lead_r = MAX_LEAD
-        pos = np.clip(u[:3] + POS_SCALE * action[:3], self.workspace[0], self.workspace[1])
-        pos = np.clip(pos, cur - lead_p, cur + lead_p)
-        dyaw = np.clip(wrap_angle(u[3] + ROT_SCALE * action[3] - yaw), -lead_r, lead_r)
-        des_pitch = float(np.clip(u[4] + ROT_SCALE * action[4], -PITCH_LIMIT, PITCH_LIMIT))
-        des_pitch = float(np.clip(des_pitch, pitch - lead_r, pitch + lead_r))
-        u[:3] = pos
-        u[3] = wrap_angle(yaw + dyaw)
-        u[4] = des_pitch
-        data.ctrl[self.act_ids] = self.pose_targets(model, data, pos, u[3], u[4])
-        data.ctrl[self.finger_act] = 0.5 * (action[5] + 1.0) * FINGER_RANGE
+        pos = []
+        for i in range(3):
+            p = min(max(ud[i] + POS_SCALE * a[i], self._ws_lo[i]), self._ws_hi[i])
+            pos.append(min(max(p, cur[i] - lead_p), cur[i] + lead_p))
+        dyaw = max(-lead_r, min(lead_r, wrap_angle(ud[3] + ROT_SCALE * a[3] - yaw)))
+        des_pitch = max(-PITCH_LIMIT, min(PITCH_LIMIT, ud[4] + ROT_SCALE * a[4]))
+        des_pitch = max(pitch - lead_r, min(pitch + lead_r, des_pitch))
+        des_yaw = wrap_angle(yaw + dyaw)
+        data.userdata[self._ud] = (pos[0], pos[1], pos[2], des_yaw, des_pitch)
+        data.ctrl[self.act] = self.fast_targets(model, data, pos, des_yaw, des_pitch)
+        data.ctrl[self.finger_act] = 0.5 * (a[5] + 1.0) * FINGER_RANGE
 
     def solve_home(
         self, model: mujoco.MjModel, data: mujoco.MjData, pos, yaw: float = 0.0, pitch: float = 0.0,
@@ -176,6 +273,7 @@ class ArmController:
         for _ in range(iters):
             mujoco.mj_kinematics(model, data)
             mujoco.mj_comPos(model, data)  # the site Jacobian needs com-based dof axes
-            data.qpos[self.qpos_adr] = self.pose_targets(model, data, np.asarray(pos, float), yaw, pitch)
+            data.qpos[self.qs] = self.pose_targets(model, data, np.asarray(pos, float), yaw, pitch)
         mujoco.mj_kinematics(model, data)
         return data.qpos[self.qpos_adr].copy()
+

@@ -66,6 +66,8 @@ class DualArmScene:
         size = max(64, int(self.options.image_size))
         root.visual.quality.shadowsize = 0
         root.visual.quality.offsamples = 0
+        root.visual.quality.numslices = 12  # fewer triangles per capsule/cylinder/sphere: CPU rendering
+        root.visual.quality.numstacks = 6
         getattr(root.visual, "global").offwidth = size
         getattr(root.visual, "global").offheight = size
         root.visual.headlight.ambient = (0.45, 0.45, 0.45)

@@ -39,13 +39,18 @@ class StageTracker:
 
     def __init__(self) -> None:
         self.stages: list[Stage] = []
+        self.texts: tuple[str, ...] = ()
         self.done_step = np.full(0, -1, dtype=np.int64)
+        self._index = 0
 
     def reset(self, stages: list[Stage]) -> None:
         if not stages:
             raise ValueError("a task needs at least one stage")
         self.stages = list(stages)
+        self.texts = tuple(st.text for st in stages)
+        self._weights = np.array([st.weight for st in stages], dtype=float)
         self.done_step = np.full(len(stages), -1, dtype=np.int64)
+        self._index = 0
 
     @property
     def num_stages(self) -> int:
@@ -54,7 +59,7 @@ class StageTracker:
     @property
     def index(self) -> int:
         """Index of the active stage (= number of completed stages; ``num_stages`` once all are done)."""
-        return int((self.done_step >= 0).sum())
+        return self._index
 
     @property
     def done(self) -> np.ndarray:
@@ -73,6 +78,7 @@ class StageTracker:
         newly = 0
         while self.index < self.num_stages and self.stages[self.index].predicate():
             self.done_step[self.index] = step
+            self._index += 1
             newly += 1
         return newly
 
@@ -84,16 +90,16 @@ class StageTracker:
     @property
     def score(self) -> float:
         """0-100 milestone score with partial credit (RoboDojo-style Score): weighted completed share."""
-        weights = np.array([s.weight for s in self.stages])
-        return float(100.0 * weights[self.done].sum() / weights.sum())
+        w = self._weights
+        return float(100.0 * w[: self._index].sum() / w.sum())
 
     @property
     def subtask(self) -> str:
-        return self.stages[self.index].text if not self.success else SUBTASK_DONE
+        return self.texts[self._index] if not self.success else SUBTASK_DONE
 
     @property
     def completed(self) -> list[str]:
-        return [s.text for s in self.stages[: self.index]]
+        return list(self.texts[: self._index])
 
     def shaping(self) -> float:
         """Bounded in-stage progress term in ``[0, 1]`` for the dense reward (1 at the stage's goal, 0 when
@@ -109,4 +115,9 @@ class StageTracker:
     def set_state(self, done_step: np.ndarray) -> None:
         if len(done_step) != len(self.stages):
             raise ValueError(f"snapshot has {len(done_step)} stages, the episode has {len(self.stages)}")
-        self.done_step = np.asarray(done_step, dtype=np.int64).copy()
+        done_step = np.asarray(done_step, dtype=np.int64).copy()
+        n_done = int((done_step >= 0).sum())
+        if not (done_step[:n_done] >= 0).all():
+            raise ValueError(f"stage latches must be a prefix (stages complete in order), got {done_step}")
+        self.done_step = done_step
+        self._index = n_done

@@ -79,6 +79,9 @@ class SequencePress(Task):
         self._apply_model()
 
     def _apply_model(self) -> None:
+        n = len(BUTTON_COLORS)
+        self._visible_dark = np.array([True] * n + [False] * n)
+        self._visible_lit = np.array([True] * n + [i < len(self.order) for i in range(n)])
         pos = self._housing_pos0.copy()
         pos[:, :2] += self.offsets
         self.model.body_pos[self._housing] = pos
@@ -133,14 +136,15 @@ class SequencePress(Task):
         return buttons + lamps
 
     def visible(self) -> np.ndarray:
-        lamps = [self.lit and i < len(self.order) for i in range(len(BUTTON_COLORS))]
-        return np.array([True] * len(BUTTON_COLORS) + lamps, dtype=bool)
+        return self._visible_lit if self.lit else self._visible_dark
 
     def after_step(self, t: int) -> None:
         self.t = t
         if t == SHOW_STEPS:
             self._apply_model()  # the panel goes dark, the buttons unlock
         depth = -self.data.qpos[self._button_qpos]
+        if not self.down.any() and depth.max() <= PRESS_DEPTH:
+            return  # nothing pressed, nothing released (the common case)
         pressed_now = np.where(self.down, depth > RELEASE_DEPTH, depth > PRESS_DEPTH)
         for i in np.flatnonzero(pressed_now & ~self.down):
             color = BUTTON_COLORS[i]
