@@ -66,7 +66,9 @@ class CogWAMEnv(gym.Env):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         if image_size < 8 or render_size < 8:
-            raise ValueError(f"image_size and render_size must be at least 8, got {image_size}, {render_size}")
+            raise ValueError(
+                f"image_size and render_size must be at least 8, got {image_size}, {render_size}"
+            )
         self.task = task
         self.obs_mode, self.reward_mode, self.render_mode = obs_mode, reward_mode, render_mode
         self.image_size, self.render_size = int(image_size), int(render_size)
@@ -82,7 +84,9 @@ class CogWAMEnv(gym.Env):
             raise RuntimeError("physics timestep x substeps must equal the 25 Hz control period")
         self.data = mujoco.MjData(self.model)
         self.arms = {arm: ArmController(self.model, arm) for arm in ARMS}
-        self._finger_geoms = {arm: tuple(self.model.geom(f"{arm}_finger_{s}").id for s in "ab") for arm in ARMS}
+        self._finger_geoms = {
+            arm: tuple(self.model.geom(f"{arm}_finger_{s}").id for s in "ab") for arm in ARMS
+        }
         self._home_q = {}
         for arm, ctrl in self.arms.items():
             self._home_q[arm] = ctrl.solve_home(self.model, self.data, HOME[arm])
@@ -97,7 +101,9 @@ class CogWAMEnv(gym.Env):
             spaces["state"] = gym.spaces.Box(-STATE_BOUND, STATE_BOUND, (layout.STATE_DIM,), np.float32)
         if "pixels" in obs_mode:
             for cam in CAMERAS:
-                spaces[f"image_{cam}"] = gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), np.uint8)
+                spaces[f"image_{cam}"] = gym.spaces.Box(
+                    0, 255, (self.image_size, self.image_size, 3), np.uint8
+                )
         self.observation_space = gym.spaces.Dict(spaces)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACTION_DIM,), np.float32)
         self._renderer: mujoco.Renderer | None = None
@@ -122,7 +128,7 @@ class CogWAMEnv(gym.Env):
         self.task.failed, self.task.failure_reason = False, ""
         self.task.reset(rng)
         mujoco.mj_forward(self.model, self.data)
-        for arm, ctrl in self.arms.items():
+        for ctrl in self.arms.values():
             yaw, pitch, _ = ctrl.ee_euler(self.data)
             ctrl.set_desired(self.data, ctrl.ee_pos(self.data), yaw, pitch)
         self.tracker.reset(self.task.stages())
@@ -141,7 +147,7 @@ class CogWAMEnv(gym.Env):
         for k, ctrl in enumerate(self.arms.values()):
             ctrl.apply(self.model, self.data, values[k * ACTION_PER_ARM : (k + 1) * ACTION_PER_ARM])
         time_before = self.data.time
-        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+        self._physics_step()
         self.t += 1
         self._contact_cache = None
         self.unstable = self._diverged(time_before)
@@ -206,7 +212,9 @@ class CogWAMEnv(gym.Env):
     def set_state(self, snapshot: EnvSnapshot) -> None:
         """Restores :meth:`get_state` exactly (same future observations for the same actions)."""
         if not isinstance(snapshot, EnvSnapshot):
-            raise TypeError(f"set_state expects an EnvSnapshot from get_state(), got {type(snapshot).__name__}")
+            raise TypeError(
+                f"set_state expects an EnvSnapshot from get_state(), got {type(snapshot).__name__}"
+            )
         if snapshot.physics.shape != (self._state_size,):
             raise ValueError(
                 f"snapshot physics has shape {snapshot.physics.shape}, this model needs ({self._state_size},)"
@@ -259,13 +267,27 @@ class CogWAMEnv(gym.Env):
             raise ValueError(f"action has non-finite entries at {names}")
         return np.clip(arr, -1.0, 1.0).astype(np.float64)
 
+    def _physics_step(self) -> None:
+        """``n_substeps`` physics steps, ordered (step2, step1) x n instead of (step1, step2) x n.
+
+        Same cost and dynamics as ``mj_step`` (3 calls instead of 1), but the step ends with the
+        position/velocity stage computed at the *new* state, so kinematics, sites and contacts that
+        observations, IK and stage predicates read are consistent with ``qpos`` / ``qvel``. That is what
+        makes ``set_state`` (which recomputes them with ``mj_forward``) reproduce the future exactly.
+        """
+        m, d = self.model, self.data
+        mujoco.mj_step2(m, d)
+        if self.n_substeps > 1:
+            mujoco.mj_step(m, d, nstep=self.n_substeps - 1)
+        mujoco.mj_step1(m, d)
+
     def _diverged(self, time_before: float) -> bool:
         """The solver diverged: MuJoCo reset the data after a bad acceleration (sim time went back), or
         velocities are NaN/inf/huge (a NaN fails the comparison too; finite bounded velocities keep
         the integrated positions finite)."""
         d = self.data
-        if d.time < time_before + 0.5 * self.control_dt:
-            return True
+        if abs(d.time - (time_before + self.control_dt)) > 0.5 * self.model.opt.timestep:
+            return True  # MuJoCo reset the data mid-step
         return not bool(np.abs(d.qvel).max() < _MAX_QVEL)
 
     def _proprio_gather(self) -> dict[str, np.ndarray]:
@@ -287,7 +309,9 @@ class CogWAMEnv(gym.Env):
     def _slot_template(self) -> np.ndarray:
         slots = self.task.slots()
         if len(slots) > layout.NUM_SLOTS:
-            raise RuntimeError(f"task {self.task.name} has {len(slots)} slots, the layout holds {layout.NUM_SLOTS}")
+            raise RuntimeError(
+                f"task {self.task.name} has {len(slots)} slots, the layout holds {layout.NUM_SLOTS}"
+            )
         m = self.model
         self._slot_body = np.array(
             [m.body(s.body).id if s.body else m.geom_bodyid[m.geom(s.geom).id] for s in slots], dtype=np.int64

@@ -190,6 +190,7 @@ def format_table(result: dict) -> str:
             f"| {task} | {r['mj_step_per_s']:,.0f} | {r['mj_step_per_s_at_rest']:,.0f} "
             f"| {r['state_steps_per_s']:,.0f} | {r['state_ratio']:.2f} "
             f"{'ok' if r['state_ok'] else 'MISS'} | {r['pixel_steps_per_s']:,.0f} "
-            f"{'ok' if r['pixel_ok'] else 'MISS'} | {r['resets_per_s']:,.0f} | {r['expert_episodes_per_s']:.2f} |"
+            f"{'ok' if r['pixel_ok'] else 'MISS'} | {r['resets_per_s']:,.0f} "
+            f"| {r['expert_episodes_per_s']:.2f} |"
         )
     return "\n".join(lines)

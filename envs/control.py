@@ -264,8 +264,14 @@ class ArmController:
         data.ctrl[self.finger_act] = 0.5 * (a[5] + 1.0) * FINGER_RANGE
 
     def solve_home(
-        self, model: mujoco.MjModel, data: mujoco.MjData, pos, yaw: float = 0.0, pitch: float = 0.0,
-        iters: int = 100, seed: np.ndarray | None = None,
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        pos,
+        yaw: float = 0.0,
+        pitch: float = 0.0,
+        iters: int = 100,
+        seed: np.ndarray | None = None,
     ) -> np.ndarray:
         """Kinematic IK (no dynamics) from a bent-elbow seed: joint positions placing the pinch site at a
         pose. Modifies ``qpos`` and returns the arm's ``[6]`` joint positions."""
@@ -276,4 +282,3 @@ class ArmController:
             data.qpos[self.qs] = self.pose_targets(model, data, np.asarray(pos, float), yaw, pitch)
         mujoco.mj_kinematics(model, data)
         return data.qpos[self.qpos_adr].copy()
-

@@ -39,8 +39,9 @@ def _random_action(rng: np.random.Generator, dim: int) -> np.ndarray:
     return rng.uniform(-1.0, 1.0, dim).astype(np.float32)
 
 
-def run_expert_episode(task: str, seed: int, perturb: str = "none", variant: str = "std",
-                       noise_std: float = 0.0, env=None) -> EpisodeResult:
+def run_expert_episode(
+    task: str, seed: int, perturb: str = "none", variant: str = "std", noise_std: float = 0.0, env=None
+) -> EpisodeResult:
     """One expert episode on ``task`` from ``seed``, optionally from a perturbed state."""
     if perturb not in PERTURBATIONS:
         raise ValueError(f"unknown perturbation {perturb!r}; valid: {', '.join(PERTURBATIONS)}")
@@ -96,8 +97,14 @@ def run_random_episode(task: str, seed: int, variant: str = "std", env=None) -> 
     while not done:
         _, _, term, trunc, info = env.step(_random_action(rng, env.action_space.shape[0]))
         done = term or trunc
-    return EpisodeResult(seed, bool(info["success"]), int(info["t"]),
-                         [int(x) for x in info["stage_done_step"]], info["failure_reason"], bool(info["unstable"]))
+    return EpisodeResult(
+        seed,
+        bool(info["success"]),
+        int(info["t"]),
+        [int(x) for x in info["stage_done_step"]],
+        info["failure_reason"],
+        bool(info["unstable"]),
+    )
 
 
 @dataclass
@@ -158,7 +165,8 @@ def check_experts(cfg: ExpertCheckConfig, progress: bool = True) -> dict:
             n_pert = entry["random"]["episodes"] + entry["mid_stage"]["episodes"]
             entry["perturbed"] = {
                 "episodes": n_pert,
-                "success_rate": (entry["random"]["successes"] + entry["mid_stage"]["successes"]) / max(n_pert, 1),
+                "success_rate": (entry["random"]["successes"] + entry["mid_stage"]["successes"])
+                / max(n_pert, 1),
             }
             summary["tasks"][key] = entry
             env.close()
@@ -175,8 +183,11 @@ def _rates(results: list[EpisodeResult]) -> dict:
         "successes": succ,
         "success_rate": succ / max(n, 1),
         "mean_steps": float(np.mean([r.steps for r in results])) if results else 0.0,
-        "failures": {str(r.seed): r.failure_reason or ("unstable" if r.unstable else "timeout")
-                     for r in results if not r.success},
+        "failures": {
+            str(r.seed): r.failure_reason or ("unstable" if r.unstable else "timeout")
+            for r in results
+            if not r.success
+        },
     }
 
 
@@ -188,12 +199,17 @@ def format_table(summary: dict) -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for key, e in summary["tasks"].items():
+
         def cell(d):
-            return f"{100 * d['success_rate']:.0f}% ({d['successes']}/{d['episodes']})" if "successes" in d else (
-                f"{100 * d['success_rate']:.0f}% (n={d['episodes']})")
+            return (
+                f"{100 * d['success_rate']:.0f}% ({d['successes']}/{d['episodes']})"
+                if "successes" in d
+                else (f"{100 * d['success_rate']:.0f}% (n={d['episodes']})")
+            )
+
         lines.append(
-            f"| {key} | {cell(e['none'])} | {cell(e['random'])} | {cell(e['mid_stage'])} | {cell(e['perturbed'])} "
+            f"| {key} | {cell(e['none'])} | {cell(e['random'])} | {cell(e['mid_stage'])} "
+            f"| {cell(e['perturbed'])} "
             f"| {cell(e['random_policy'])} | {e['none']['mean_steps']:.0f} |"
         )
     return "\n".join(lines)
-

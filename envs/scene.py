@@ -75,18 +75,36 @@ class DualArmScene:
         root.default.geom.friction = (1.0, 0.01, 0.001)
         root.default.geom.solref = (0.01, 1)
         root.asset.add(
-            "texture", name="grid", type="2d", builtin="checker", width=64, height=64,
-            rgb1=(0.55, 0.47, 0.38), rgb2=(0.50, 0.42, 0.34),
+            "texture",
+            name="grid",
+            type="2d",
+            builtin="checker",
+            width=64,
+            height=64,
+            rgb1=(0.55, 0.47, 0.38),
+            rgb2=(0.50, 0.42, 0.34),
         )
         root.asset.add("material", name="table", texture="grid", texrepeat=(4, 3))
         wb = root.worldbody
         wb.add("light", name="top", pos=(0, 0, 2.0), dir=(0, 0, -1), castshadow=False, diffuse=(0.6,) * 3)
-        wb.add("geom", name="floor", type="plane", pos=(0, 0, -0.75), size=(2, 2, 0.1), rgba=(0.3, 0.3, 0.32, 1))
         wb.add(
-            "geom", name="table", type="box", pos=(0, 0, -TABLE_HALF[2]), size=TABLE_HALF, material="table",
+            "geom", name="floor", type="plane", pos=(0, 0, -0.75), size=(2, 2, 0.1), rgba=(0.3, 0.3, 0.32, 1)
         )
         wb.add(
-            "camera", name="head", mode="fixed", pos=(0.0, -0.95, 0.85), xyaxes=(1, 0, 0, 0, 0.6, 0.8), fovy=55,
+            "geom",
+            name="table",
+            type="box",
+            pos=(0, 0, -TABLE_HALF[2]),
+            size=TABLE_HALF,
+            material="table",
+        )
+        wb.add(
+            "camera",
+            name="head",
+            mode="fixed",
+            pos=(0.0, -0.72, 0.62),
+            xyaxes=(1, 0, 0, 0, 0.658, 0.752),
+            fovy=58,
         )
         for arm in ARMS:
             self._add_arm(arm)
@@ -106,12 +124,22 @@ class DualArmScene:
         l2 = l1.add("body", name=f"{arm}_link2", pos=(0, 0, 0.05), gravcomp=1)
         self._joint(l2, arm, 2, "hinge", (0, 1, 0), armature=0.1, damping=4)
         l2.add(
-            "geom", type="capsule", fromto=(0, 0, 0, 0, 0, LINK_LENGTHS[0]), size=(0.028,), rgba=color, mass=0.5
+            "geom",
+            type="capsule",
+            fromto=(0, 0, 0, 0, 0, LINK_LENGTHS[0]),
+            size=(0.028,),
+            rgba=color,
+            mass=0.5,
         )
         l3 = l2.add("body", name=f"{arm}_link3", pos=(0, 0, LINK_LENGTHS[0]), gravcomp=1)
         self._joint(l3, arm, 3, "hinge", (0, 1, 0), armature=0.08, damping=3)
         l3.add(
-            "geom", type="capsule", fromto=(0, 0, 0, 0, 0, LINK_LENGTHS[1]), size=(0.024,), rgba=color, mass=0.35
+            "geom",
+            type="capsule",
+            fromto=(0, 0, 0, 0, 0, LINK_LENGTHS[1]),
+            size=(0.024,),
+            rgba=color,
+            mass=0.35,
         )
         l4 = l3.add("body", name=f"{arm}_link4", pos=(0, 0, LINK_LENGTHS[1]), gravcomp=1)
         self._joint(l4, arm, 4, "hinge", (0, 0, 1), armature=0.03, damping=1)
@@ -122,34 +150,67 @@ class DualArmScene:
         l6 = l5.add("body", name=f"{arm}_link6", pos=(0, 0, 0.03), gravcomp=1)
         self._joint(l6, arm, 6, "hinge", (0, 0, 1), armature=0.02, damping=0.5)
         # Palm: spans the finger travel along the local y axis.
-        l6.add("geom", name=f"{arm}_palm", type="box", size=(0.018, 0.05, 0.012), pos=(0, 0, 0.027),
-               rgba=(0.15, 0.15, 0.15, 1), mass=0.1)
+        l6.add(
+            "geom",
+            name=f"{arm}_palm",
+            type="box",
+            size=(0.018, 0.05, 0.012),
+            pos=(0, 0, 0.027),
+            rgba=(0.15, 0.15, 0.15, 1),
+            mass=0.1,
+        )
         l6.add("site", name=f"{arm}_pinch", pos=(0, 0, FINGERTIP_Z), size=(0.006,), rgba=(1, 0, 1, 0))
         l6.add(
-            "camera", name=f"wrist_{arm}", mode="fixed", pos=(-0.06, 0, 0.0),
-            xyaxes=(0, 1, 0, 0.75, 0, -0.66), fovy=75,
+            # in front of the palm (local -x points away from the arm's base), looking down past the
+            # fingertips
+            "camera",
+            name=f"wrist_{arm}",
+            mode="fixed",
+            pos=(-0.07, 0, 0.045),
+            xyaxes=(0, 1, 0, 0.866, 0, -0.5),
+            fovy=80,
         )
         for side, s in (("a", 1.0), ("b", -1.0)):
             f = l6.add("body", name=f"{arm}_finger_{side}", pos=(0, 0, 0.039), gravcomp=1)
             f.add(
-                "joint", name=f"{arm}_finger_{side}", type="slide", axis=(0, s, 0), range=(0, FINGER_RANGE),
-                armature=0.01, damping=2,
+                "joint",
+                name=f"{arm}_finger_{side}",
+                type="slide",
+                axis=(0, s, 0),
+                range=(0, FINGER_RANGE),
+                armature=0.01,
+                damping=2,
             )
             f.add(
-                "geom", name=f"{arm}_finger_{side}", type="box", size=(0.014, 0.006, 0.028),
-                pos=(0, s * 0.006, 0.028), rgba=(0.8, 0.8, 0.82, 1), mass=0.03, friction=(1.5, 0.02, 0.002),
+                "geom",
+                name=f"{arm}_finger_{side}",
+                type="box",
+                size=(0.014, 0.006, 0.028),
+                pos=(0, s * 0.006, 0.028),
+                rgba=(0.8, 0.8, 0.82, 1),
+                mass=0.03,
+                friction=(1.5, 0.02, 0.002),
                 condim=4,
             )
             self.root.actuator.add(
-                "position", name=f"{arm}_finger_{side}", joint=f"{arm}_finger_{side}", kp=300,
-                ctrlrange=(0, FINGER_RANGE), forcerange=(-12, 12),
+                "position",
+                name=f"{arm}_finger_{side}",
+                joint=f"{arm}_finger_{side}",
+                kp=300,
+                ctrlrange=(0, FINGER_RANGE),
+                forcerange=(-12, 12),
             )
         self._exclude_self_collisions(arm)
 
     def _exclude_self_collisions(self, arm: str) -> None:
         """No contacts between links of one arm (the joint limits keep them apart); the two arms, the
         table and the objects still collide with every link."""
-        bodies = [f"{arm}_base", *(f"{arm}_link{k}" for k in range(1, ARM_DOF + 1)), f"{arm}_finger_a", f"{arm}_finger_b"]
+        bodies = [
+            f"{arm}_base",
+            *(f"{arm}_link{k}" for k in range(1, ARM_DOF + 1)),
+            f"{arm}_finger_a",
+            f"{arm}_finger_b",
+        ]
         for i, a in enumerate(bodies):
             for b in bodies[i + 1 :]:
                 self.root.contact.add("exclude", body1=a, body2=b)
@@ -171,26 +232,52 @@ class DualArmScene:
         body = self.root.worldbody.add("body", name=name, pos=pos)
         body.add("freejoint", name=name)
         body.add(
-            "geom", name=name, type="box", size=half_size, rgba=RGBA[color], mass=mass,
-            friction=(1.2, 0.02, 0.002), condim=4,
+            "geom",
+            name=name,
+            type="box",
+            size=half_size,
+            rgba=RGBA[color],
+            mass=mass,
+            friction=(1.2, 0.02, 0.002),
+            condim=4,
         )
         return body
 
     def add_pad(self, name: str, half_size, color: str, pos):
         """A flat colored target area lying on the table (no collision)."""
         return self.root.worldbody.add(
-            "geom", name=name, type="box", size=half_size, pos=pos, rgba=RGBA[color], contype=0, conaffinity=0,
+            "geom",
+            name=name,
+            type="box",
+            size=half_size,
+            pos=pos,
+            rgba=RGBA[color],
+            contype=0,
+            conaffinity=0,
         )
 
     def add_button(self, name: str, color: str, pos, radius: float = 0.024, travel: float = 0.012):
         """A spring-loaded push button: a housing and a colored cap on a vertical slide joint."""
         housing = self.root.worldbody.add("body", name=f"{name}_housing", pos=pos)
         # The housing is visual only, so the cap can travel into it.
-        housing.add("geom", type="cylinder", size=(radius + 0.012, 0.008), pos=(0, 0, 0.008),
-                    rgba=(0.2, 0.2, 0.2, 1), contype=0, conaffinity=0)
+        housing.add(
+            "geom",
+            type="cylinder",
+            size=(radius + 0.012, 0.008),
+            pos=(0, 0, 0.008),
+            rgba=(0.2, 0.2, 0.2, 1),
+            contype=0,
+            conaffinity=0,
+        )
         cap = housing.add("body", name=name, pos=(0, 0, 0.016 + 0.008), gravcomp=1)
         cap.add(
-            "joint", name=name, type="slide", axis=(0, 0, 1), range=(-travel, 0), stiffness=150, damping=3,
+            "joint",
+            name=name,
+            type="slide",
+            axis=(0, 0, 1),
+            range=(-travel, 0),
+            stiffness=150,
+            damping=3,
             armature=0.005,
         )
         cap.add("geom", name=name, type="cylinder", size=(radius, 0.008), rgba=RGBA[color], mass=0.02)
@@ -199,14 +286,27 @@ class DualArmScene:
     def add_panel(self, name: str, num_lamps: int, pos):
         """An upright indicator panel facing the head camera, with ``num_lamps`` lamps in a row."""
         panel = self.root.worldbody.add("body", name=name, pos=pos)
-        panel.add("geom", type="box", size=(0.035 * num_lamps + 0.03, 0.01, 0.06), pos=(0, 0, 0.06),
-                  rgba=(0.12, 0.12, 0.14, 1))
+        panel.add(
+            "geom",
+            type="box",
+            size=(0.035 * num_lamps + 0.03, 0.01, 0.06),
+            pos=(0, 0, 0.06),
+            rgba=(0.12, 0.12, 0.14, 1),
+        )
         lamps = []
         for i in range(num_lamps):
             x = (i - (num_lamps - 1) / 2) * 0.07
             lamps.append(
-                panel.add("geom", name=f"{name}_lamp{i}", type="sphere", size=(0.022,), pos=(x, -0.012, 0.07),
-                          rgba=(0.08, 0.08, 0.08, 1), contype=0, conaffinity=0)
+                panel.add(
+                    "geom",
+                    name=f"{name}_lamp{i}",
+                    type="sphere",
+                    size=(0.022,),
+                    pos=(x, -0.012, 0.07),
+                    rgba=(0.08, 0.08, 0.08, 1),
+                    contype=0,
+                    conaffinity=0,
+                )
             )
         return lamps
 

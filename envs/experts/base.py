@@ -61,8 +61,9 @@ class Expert:
         return self.env.arms[arm].opening(self.env.data)
 
     # -- motion primitives -------------------------------------------------------------------------
-    def move(self, arm: str, pos, yaw: float = 0.0, pitch: float = 0.0, grip: float = GRIP_OPEN,
-             speed: float = 1.0) -> np.ndarray:
+    def move(
+        self, arm: str, pos, yaw: float = 0.0, pitch: float = 0.0, grip: float = GRIP_OPEN, speed: float = 1.0
+    ) -> np.ndarray:
         """Action steering the arm's desired pose straight toward (pos, yaw, pitch)."""
         d_pos, d_yaw, d_pitch = self.env.arms[arm].desired(self.env.data)
         a = np.zeros(ACTION_PER_ARM)
@@ -81,8 +82,16 @@ class Expert:
             grip = 2.0 * self.env.data.ctrl[self.env.arms[arm].finger_act[0]] / 0.04 - 1.0
         return self.move(arm, d_pos, d_yaw, d_pitch, grip)
 
-    def transit(self, arm: str, target, yaw: float = 0.0, grip: float = GRIP_OPEN,
-                safe_z: float = SAFE_Z, tol: float = 0.012, speed: float = 1.0) -> np.ndarray:
+    def transit(
+        self,
+        arm: str,
+        target,
+        yaw: float = 0.0,
+        grip: float = GRIP_OPEN,
+        safe_z: float = SAFE_Z,
+        tol: float = 0.012,
+        speed: float = 1.0,
+    ) -> np.ndarray:
         """Go up, across at ``safe_z``, then down onto ``target`` (so the arm never sweeps objects).
 
         Descent starts once the hand is within ``tol`` of the target in xy and continues while it stays

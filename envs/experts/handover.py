@@ -37,8 +37,10 @@ class HandoverExpert(Expert):
             return self._bring_and_take(block, yaw, holder="right")
         if right_holds and left_holds:
             if not task.lifted():
-                return {arm: self.move(arm, self.ee(arm) + [0, 0, 0.04], self._desired_yaw(arm), grip=GRIP_CLOSED)
-                        for arm in ("left", "right")}
+                return {
+                    arm: self.move(arm, self.ee(arm) + [0, 0, 0.04], self._desired_yaw(arm), grip=GRIP_CLOSED)
+                    for arm in ("left", "right")
+                }
             # the exchange: left opens where it is, right keeps its grip
             return {"left": self.hold("left", GRIP_OPEN), "right": self.hold("right", GRIP_CLOSED)}
         if left_holds:
@@ -112,9 +114,9 @@ class HandoverExpert(Expert):
         over_pad = np.linalg.norm(block[:2] - pad[:2]) < 0.025
         if over_pad and (block[2] < PLACE_Z + 0.012 or hand[2] < target[2] + 0.004):
             return self.move("right", hand + [0, 0, 0.03], yaw, grip=GRIP_OPEN)
-        return self.transit("right", target, self._desired_yaw("right"), grip=GRIP_CLOSED,
-                            safe_z=TRANSFER[2], tol=0.015)
+        return self.transit(
+            "right", target, self._desired_yaw("right"), grip=GRIP_CLOSED, safe_z=TRANSFER[2], tol=0.015
+        )
 
     def _lifted(self, block: np.ndarray) -> bool:
         return bool(block[2] > TRANSFER[2] - 0.05)
-

@@ -33,5 +33,7 @@ class SequencePressExpert(Expert):
                 other, nxt + np.array([0, 0, HOVER]), grip=GRIP_CLOSED, safe_z=nxt[2] + HOVER, speed=SPEED
             )
         else:
-            out[other] = self.transit(other, HOME[other], grip=GRIP_CLOSED, safe_z=HOME[other][2], speed=SPEED)
+            out[other] = self.transit(
+                other, HOME[other], grip=GRIP_CLOSED, safe_z=HOME[other][2], speed=SPEED
+            )
         return out

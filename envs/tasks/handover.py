@@ -53,7 +53,9 @@ class Handover(Task):
         self.color = BLOCK_COLORS[int(rng.integers(len(BLOCK_COLORS)))]
         self.block_xy = np.array(BLOCK_START) + rng.uniform(-0.04, 0.04, 2)
         self.block_yaw = float(rng.uniform(-0.25, 0.25))
-        self.instruction = INSTRUCTIONS[int(rng.integers(len(INSTRUCTIONS)))].format(c=self.color, p=PAD_COLOR)
+        self.instruction = INSTRUCTIONS[int(rng.integers(len(INSTRUCTIONS)))].format(
+            c=self.color, p=PAD_COLOR
+        )
         self.set_free_pose("block", (*self.block_xy, BLOCK_HALF[2] + 1e-4), self.block_yaw)
         self._apply_model()
 

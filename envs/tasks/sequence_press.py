@@ -6,8 +6,8 @@ replanning interval (step 10), while the panel is still lit, so the UPDATE that 
 order (paper App. C: the memory is where the order lives from then on). After the panel goes dark
 nothing in the observation shows the order or which presses are done: buttons spring back, dark lamps
 report zeros. The buttons are locked (their slide joints have no travel) while the panel is lit, so
-every press happens from memory. Pressing a button that is not due (out of order, or not in the order) fails the episode;
-pressing an already-pressed colour again is ignored.
+every press happens from memory. Pressing a button that is not due (out of order, or not in the
+order) fails the episode; pressing an already-pressed colour again is ignored.
 """
 
 from __future__ import annotations

@@ -1,0 +1,53 @@
+# cogwam-rl: `make test` and `make quickstart` do all set-up on a fresh machine.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+TORCH_PIN := torch==2.14.1
+export MUJOCO_GL ?= egl
+
+.PHONY: install test test-all quickstart lint format bench gallery experts clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --upgrade pip
+
+# torch first, pinned, so that resolving the project never pulls a second torch build.
+$(STAMP): $(PY) pyproject.toml
+	$(PY) -m pip install "$(TORCH_PIN)"
+	$(PY) -m pip install -e ".[dev]"
+	$(PY) -c "import torch, torchrl, tensordict, mujoco, dm_control, gymnasium, stable_baselines3; \
+	print('torch', torch.__version__, '| torchrl', torchrl.__version__, '| mujoco', mujoco.__version__)"
+	touch $(STAMP)
+
+install: $(STAMP)
+
+# The default suite (slow tests excluded); pytest exit code 5 ("no tests collected") is an error here.
+test: $(STAMP)
+	$(PY) -m pytest
+
+test-all: $(STAMP)
+	$(PY) -m pytest -m ""
+
+quickstart: $(STAMP)
+	$(VENV)/bin/cogwam-rl quickstart
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+format: $(STAMP)
+	$(VENV)/bin/ruff format .
+	$(VENV)/bin/ruff check --fix .
+
+bench: $(STAMP)
+	$(VENV)/bin/cogwam-rl bench env
+
+gallery: $(STAMP)
+	$(VENV)/bin/cogwam-rl gallery
+
+experts: $(STAMP)
+	$(VENV)/bin/cogwam-rl experts
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache *.egg-info

@@ -1,0 +1,166 @@
+"""The ``cogwam-rl`` command line: subcommands with Hydra-style ``key=value`` overrides.
+
+Each subcommand composes ``configs/<name>.yaml`` into its dataclass (typos fail with the list of valid
+keys) and calls the Python function that does the work, so every run can also be scripted. This is the
+one core-level module that imports ``cogwam_rl.envs`` and ``cogwam_rl.algos``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from .config import ConfigError, compose, to_yaml
+
+
+@dataclass(frozen=True)
+class Command:
+    config: str
+    help: str
+    run: Callable[[list[str], bool], None]
+
+
+def _envs(overrides: list[str], _: bool) -> None:
+    from cogwam_rl.envs.catalog import EnvsConfig, describe_tasks
+
+    print(describe_tasks(compose("envs", overrides, EnvsConfig)), end="")
+
+
+def _gallery(overrides: list[str], _: bool) -> None:
+    from cogwam_rl.envs.gallery import GalleryConfig, render_gallery
+
+    cfg = compose("gallery", overrides, GalleryConfig)
+    for path in render_gallery(cfg):
+        print(path)
+
+
+def _bench_env(overrides: list[str], _: bool) -> None:
+    from cogwam_rl.envs.bench import BenchEnvConfig, bench_env, format_table
+
+    cfg = compose("bench_env", overrides, BenchEnvConfig)
+    result = bench_env(cfg)
+    print(format_table(result))
+    if cfg.out:
+        print(f"\nwritten: {cfg.out}")
+
+
+def _experts(overrides: list[str], progress: bool) -> None:
+    from cogwam_rl.envs.expert_eval import ExpertCheckConfig, check_experts, format_table
+
+    cfg = compose("experts", overrides, ExpertCheckConfig)
+    summary = check_experts(cfg, progress=progress)
+    print(format_table(summary))
+    for key, entry in summary["tasks"].items():
+        steps = ", ".join(f"{s:g}" for s in entry["stage_steps"])
+        print(f"{key}: median control steps per stage (expert): {steps}")
+    if cfg.out:
+        print(f"\nwritten: {cfg.out}")
+
+
+def _quickstart(overrides: list[str], progress: bool) -> None:
+    from cogwam_rl.algos.quickstart import QuickstartConfig, run
+
+    run(compose("quickstart", overrides, QuickstartConfig), progress=progress)
+
+
+COMMANDS: dict[str, Command] = {
+    "envs": Command("envs", "list the tasks with their stage checklists", _envs),
+    "gallery": Command("gallery", "render every task's cameras to PNG", _gallery),
+    "bench env": Command("bench_env", "physics / env / pixel / expert throughput per task", _bench_env),
+    "experts": Command("experts", "expert success from reset and perturbed states; random policy", _experts),
+    "quickstart": Command("quickstart", "the main job (make quickstart)", _quickstart),
+}
+
+
+def _schema_help(config: str) -> str:
+    """The composed defaults of a command, for ``--help``."""
+    try:
+        from .config import config_dir
+
+        return (config_dir() / f"{config}.yaml").read_text()
+    except OSError:
+        return ""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="cogwam-rl",
+        description="Closed-loop fine-tuning of CogWAM semantic-state policies on dual-arm MuJoCo tasks.",
+        epilog="Overrides are Hydra-style key=value pairs, e.g.  cogwam-rl gallery size=128 tasks=[handover]",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="hide progress bars")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    bench = None
+    for name, cmd in COMMANDS.items():
+        words = name.split()
+        if len(words) == 2:
+            if bench is None:
+                bench_parser = sub.add_parser(words[0], help="benchmarks (bench env)")
+                bench = bench_parser.add_subparsers(dest="target", metavar="TARGET")
+            p = bench.add_parser(
+                words[1],
+                help=cmd.help,
+                epilog=_schema_help(cmd.config),
+                formatter_class=argparse.RawDescriptionHelpFormatter,
+            )
+        else:
+            p = sub.add_parser(
+                name,
+                help=cmd.help,
+                epilog=_schema_help(cmd.config),
+                formatter_class=argparse.RawDescriptionHelpFormatter,
+            )
+        p.add_argument("overrides", nargs="*", metavar="key=value")
+        p.add_argument("--print-config", action="store_true", help="print the composed config and exit")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    name = args.command if args.command != "bench" else f"bench {args.target}"
+    if name not in COMMANDS:
+        parser.parse_args([args.command, "--help"])
+        return 2
+    cmd = COMMANDS[name]
+    try:
+        if args.print_config:
+            schemas = _schemas()
+            print(to_yaml(compose(cmd.config, args.overrides, schemas[cmd.config])), end="")
+            return 0
+        start = time.perf_counter()
+        cmd.run(args.overrides, not args.no_progress)
+        print(f"[cogwam-rl {name}] done in {time.perf_counter() - start:.1f} s", file=sys.stderr)
+    except ConfigError as err:
+        print(f"cogwam-rl {name}: config error: {err}", file=sys.stderr)
+        return 2
+    except ValueError as err:
+        print(f"cogwam-rl {name}: error: {err}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _schemas() -> dict[str, type]:
+    from cogwam_rl.algos.quickstart import QuickstartConfig
+    from cogwam_rl.envs.bench import BenchEnvConfig
+    from cogwam_rl.envs.catalog import EnvsConfig
+    from cogwam_rl.envs.expert_eval import ExpertCheckConfig
+    from cogwam_rl.envs.gallery import GalleryConfig
+
+    return {
+        "envs": EnvsConfig,
+        "gallery": GalleryConfig,
+        "bench_env": BenchEnvConfig,
+        "experts": ExpertCheckConfig,
+        "quickstart": QuickstartConfig,
+    }
+
+
+if __name__ == "__main__":
+    sys.exit(main())

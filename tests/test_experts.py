@@ -1,0 +1,57 @@
+"""Scripted experts complete every stage, take over mid-task, and a random policy does not succeed."""
+
+from __future__ import annotations
+
+import pytest
+
+import cogwam_rl.envs as E
+from cogwam_rl.envs.expert_eval import (
+    ExpertCheckConfig,
+    check_experts,
+    format_table,
+    run_expert_episode,
+    run_random_episode,
+)
+
+TASKS = E.list_tasks()
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_expert_completes_every_stage(task):
+    for seed in (0, 1, 2):
+        res = run_expert_episode(task, seed)
+        assert res.success, res
+        assert all(s > 0 for s in res.stage_done_step)
+        assert res.stage_done_step == sorted(res.stage_done_step)
+
+
+@pytest.mark.parametrize("task", TASKS)
+@pytest.mark.parametrize("perturb", ["random", "mid_stage"])
+def test_fresh_expert_takes_over_from_a_perturbed_state(task, perturb):
+    results = [run_expert_episode(task, seed, perturb) for seed in (3, 4)]
+    assert all(r.success for r in results), results
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_random_policy_does_not_succeed(task):
+    for seed in (0, 1):
+        assert not run_random_episode(task, seed).success
+
+
+def test_expert_noise_is_seeded_and_bounded():
+    env = E.make("handover")
+    obs, info = env.reset(seed=0)
+    a1 = E.make_expert(env, noise_std=0.3, seed=1).act(obs, info)
+    a2 = E.make_expert(env, noise_std=0.3, seed=1).act(obs, info)
+    assert (a1 == a2).all() and abs(a1).max() <= 1.0
+
+
+def test_check_experts_summary(tmp_path):
+    cfg = ExpertCheckConfig(
+        tasks=["handover"], episodes=2, perturbed=1, random_episodes=1, out=str(tmp_path / "experts.json")
+    )
+    summary = check_experts(cfg, progress=False)
+    entry = summary["tasks"]["handover/std"]
+    assert entry["none"]["episodes"] == 2 and entry["perturbed"]["episodes"] == 2
+    assert len(entry["stage_steps"]) == 4
+    assert "handover/std" in format_table(summary) and (tmp_path / "experts.json").exists()
