@@ -10,7 +10,6 @@ export MUJOCO_GL ?= egl
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --upgrade pip
 
 # torch first, pinned, so that resolving the project never pulls a second torch build.
 $(STAMP): $(PY) pyproject.toml

@@ -343,7 +343,7 @@ class CogWAMEnv(gym.Env):
         slots[:n, : layout._MASK] *= self.task.visible()[:, None]
         if self.unstable:
             np.nan_to_num(out, copy=False, nan=0.0, posinf=0.0, neginf=0.0)
-        return np.clip(out, -STATE_BOUND, STATE_BOUND).astype(np.float32)
+        return np.minimum(np.maximum(out, -STATE_BOUND), STATE_BOUND).astype(np.float32)
 
     def _observation(self) -> dict[str, np.ndarray]:
         obs: dict[str, np.ndarray] = {}

@@ -7,7 +7,8 @@ Measured per task, in one process, so the numbers compare as ratios on a noisy s
   real work. ``mj_step/s at rest`` (arms holding, objects resting) is reported beside it.
 - ``state steps/s``: env steps with state observations, replaying the same expert actions; target
   >= 0.6 x (mj_step/s / substeps), i.e. the env's own Python work (IK, observation, stages, info) costs
-  at most 2/3 of the physics it drives.
+  at most 2/3 of the physics it drives. Raw and env replays alternate episode by episode and the
+  ratio is the median over rounds, so background load on a shared machine hits both alike.
 - ``pixel steps/s``: the same replay with 3-view ``image_size`` pixel observations; target >= 150.
 - ``resets/s``: ``reset()`` calls (timed apart from the steps).
 - ``expert episodes/s``: full expert episodes (reset, expert, env).
@@ -34,8 +35,8 @@ PIXEL_TARGET = 150.0
 class BenchEnvConfig:
     """Attributes:
     tasks: tasks to measure (default: all).
-    raw_steps: physics steps timed for the raw rate.
-    state_steps: env steps timed with state observations.
+    raw_steps: physics steps timed for the at-rest raw rate.
+    rounds: interleaved rounds (one expert episode of raw physics, then of env steps) for the ratio.
     pixel_steps: env steps timed with pixel observations.
     expert_episodes: expert episodes timed.
     image_size: camera image side for the pixel measurement.
@@ -45,7 +46,7 @@ class BenchEnvConfig:
 
     tasks: list[str] = field(default_factory=list)
     raw_steps: int = 20000
-    state_steps: int = 3000
+    rounds: int = 30
     pixel_steps: int = 600
     expert_episodes: int = 10
     image_size: int = 64
@@ -69,59 +70,66 @@ def _expert_episode(task: str, seed: int) -> tuple[list[np.ndarray], list[np.nda
     return actions, ctrls
 
 
-def _raw_trajectory_rate(env, ctrls: list[np.ndarray], seed: int, steps: int) -> float:
-    """Physics steps per second replaying recorded joint targets; only ``mj_step`` is timed."""
-    m, d = env.model, env.data
-    n = env.n_substeps
-    elapsed, done = 0.0, 0
-    while done < steps:
-        env.reset(seed=seed)
-        for ctrl in ctrls:
-            d.ctrl[:] = ctrl
-            start = time.perf_counter()
-            mujoco.mj_step(m, d, nstep=n)
-            elapsed += time.perf_counter() - start
-            done += n
-            if done >= steps:
-                break
-    return done / elapsed
-
-
-def _replay_rate(env, actions: list[np.ndarray], seed: int, steps: int) -> tuple[float, float]:
-    """``(env steps/s, resets/s)`` replaying ``actions`` from ``seed``, restarting the episode as needed;
-    ``step`` and ``reset`` are timed separately."""
-    done_steps, step_time, resets, reset_time = 0, 0.0, 0, 0.0
-    while done_steps < steps:
+def _raw_episode_time(env, ctrls: list[np.ndarray], seed: int) -> float:
+    """Seconds of ``mj_step`` alone replaying one episode's recorded joint targets."""
+    m, d, n = env.model, env.data, env.n_substeps
+    env.reset(seed=seed)
+    elapsed = 0.0
+    for ctrl in ctrls:
+        d.ctrl[:] = ctrl
         start = time.perf_counter()
-        env.reset(seed=seed)
-        reset_time += time.perf_counter() - start
-        resets += 1
-        for a in actions:
-            start = time.perf_counter()
-            _, _, term, trunc, _ = env.step(a)
-            step_time += time.perf_counter() - start
-            done_steps += 1
-            if term or trunc or done_steps >= steps:
-                break
-    return done_steps / step_time, resets / reset_time
+        mujoco.mj_step(m, d, nstep=n)
+        elapsed += time.perf_counter() - start
+    return elapsed
+
+
+def _env_episode_time(env, actions: list[np.ndarray], seed: int) -> tuple[float, int, float]:
+    """``(seconds in step(), steps, seconds in reset())`` replaying one episode's actions."""
+    start = time.perf_counter()
+    env.reset(seed=seed)
+    reset_time = time.perf_counter() - start
+    step_time, steps = 0.0, 0
+    for a in actions:
+        start = time.perf_counter()
+        _, _, term, trunc, _ = env.step(a)
+        step_time += time.perf_counter() - start
+        steps += 1
+        if term or trunc:
+            break
+    return step_time, steps, reset_time
 
 
 def bench_task(task: str, cfg: BenchEnvConfig) -> dict:
     actions, ctrls = _expert_episode(task, cfg.seed)
 
-    # raw physics: at rest, and on the expert's trajectory
+    # raw physics at rest (arms holding, objects resting)
     env = make(task)
     env.reset(seed=cfg.seed)
     mujoco.mj_step(env.model, env.data, nstep=200)
     start = time.perf_counter()
     mujoco.mj_step(env.model, env.data, nstep=cfg.raw_steps)
     raw_rest = cfg.raw_steps / (time.perf_counter() - start)
-    raw = _raw_trajectory_rate(env, ctrls, cfg.seed, cfg.raw_steps)
 
-    state_rate, reset_rate = _replay_rate(env, actions, cfg.seed, cfg.state_steps)
+    # raw physics and env steps on the expert's trajectory, interleaved round by round so that both
+    # see the same machine load; the ratio is taken per round and the median reported
+    raw_rates, state_rates, ratios, reset_rates = [], [], [], []
+    for _ in range(cfg.rounds):
+        raw_time = _raw_episode_time(env, ctrls, cfg.seed)
+        step_time, steps, reset_time = _env_episode_time(env, actions, cfg.seed)
+        raw_rates.append(len(ctrls) * env.n_substeps / raw_time)
+        state_rates.append(steps / step_time)
+        ratios.append(state_rates[-1] / (raw_rates[-1] / env.n_substeps))
+        reset_rates.append(1.0 / reset_time)
+    raw, state_rate = float(np.median(raw_rates)), float(np.median(state_rates))
+    ratio, reset_rate = float(np.median(ratios)), float(np.median(reset_rates))
     env.close()
+
     pix = make(task, obs_mode="pixels", image_size=cfg.image_size)
-    pixel_rate, _ = _replay_rate(pix, actions, cfg.seed, cfg.pixel_steps)
+    pix_time, pix_steps = 0.0, 0
+    while pix_steps < cfg.pixel_steps:
+        step_time, steps, _ = _env_episode_time(pix, actions, cfg.seed)
+        pix_time, pix_steps = pix_time + step_time, pix_steps + steps
+    pixel_rate = pix_steps / pix_time
     pix.close()
 
     env = make(task)
@@ -134,16 +142,15 @@ def bench_task(task: str, cfg: BenchEnvConfig) -> dict:
             obs, _, term, trunc, info = env.step(expert.act(obs, info))
             done = term or trunc
     expert_rate = cfg.expert_episodes / (time.perf_counter() - start)
-    target = STATE_RATIO_TARGET * raw / env.n_substeps
     env.close()
     return {
         "mj_step_per_s": raw,
         "mj_step_per_s_at_rest": raw_rest,
         "n_substeps": env.n_substeps,
         "state_steps_per_s": state_rate,
-        "state_target_per_s": target,
-        "state_ratio": state_rate / (raw / env.n_substeps),
-        "state_ok": state_rate >= target,
+        "state_ratio": ratio,
+        "state_ratio_rounds": ratios,
+        "state_ok": ratio >= STATE_RATIO_TARGET,
         "resets_per_s": reset_rate,
         "pixel_steps_per_s": pixel_rate,
         "pixel_target_per_s": PIXEL_TARGET,

@@ -138,6 +138,9 @@ class ArmController:
         self._err = np.zeros(6)
         self._sol = np.zeros(6)
         self._damp = DLS_DAMPING**2 * np.eye(6)
+        self._gram = np.zeros((6, 6))
+        self._dq = np.zeros(6)
+        self._lo, self._hi = self.range[:, 0].tolist(), self.range[:, 1].tolist()
         self._qbase = tuple(float(v) for v in model.body_quat[base])
         if abs(self._qbase[1]) > 1e-9 or abs(self._qbase[2]) > 1e-9:
             raise RuntimeError("arm bases may only be rotated about the vertical axis")
@@ -199,7 +202,7 @@ class ArmController:
 
     def fast_targets(
         self, model: mujoco.MjModel, data: mujoco.MjData, pos: list[float], yaw: float, pitch: float
-    ) -> np.ndarray:
+    ) -> list[float]:
         """Same as :meth:`pose_targets` with ``pos`` already inside the workspace, written with scalar
         quaternion maths: this runs for both arms every control step, where numpy's per-call overhead
         on 3-vectors would cost more than the physics it drives (``cogwam-rl bench env``)."""
@@ -218,15 +221,19 @@ class ArmController:
         err = self._err
         err[:] = (pos[0] - cur[0], pos[1] - cur[1], pos[2] - cur[2], ex * scale, ey * scale, ez * scale)
         mujoco.mj_jacSite(model, data, self._jacp, self._jacr, self.site_id)
-        jac = self._jac
+        jac, gram = self._jac, self._gram
         jac[:3] = self._jacp[:, self.dofs]
         jac[3:] = self._jacr[:, self.dofs]
-        gram = jac @ jac.T + self._damp
+        mujoco.mju_mulMatMatT(gram, jac, jac)  # MuJoCo's small-matrix kernels: no numpy dispatch cost
+        gram.flat[::7] += DLS_DAMPING**2
         mujoco.mju_cholFactor(gram, 0.0)
         mujoco.mju_cholSolve(self._sol, gram, err)
-        dq = jac.T @ self._sol
-        q = data.qpos[self.qs] + np.minimum(np.maximum(dq, -MAX_JOINT_STEP), MAX_JOINT_STEP)
-        return np.minimum(np.maximum(q, self.range[:, 0]), self.range[:, 1])
+        mujoco.mju_mulMatTVec(self._dq, jac, self._sol)
+        q = data.qpos[self.qs].tolist()
+        return [
+            min(max(qi + min(max(dqi, -MAX_JOINT_STEP), MAX_JOINT_STEP), lo), hi)
+            for qi, dqi, lo, hi in zip(q, self._dq.tolist(), self._lo, self._hi, strict=True)
+        ]
 
     def _userdata(self, data: mujoco.MjData) -> np.ndarray:
         k = ARMS.index(self.arm) * USERDATA_PER_ARM

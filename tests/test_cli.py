@@ -47,7 +47,7 @@ def test_bench_env_command_writes_json(tmp_path, capsys):
         "env",
         "tasks=[handover]",
         "raw_steps=200",
-        "state_steps=20",
+        "rounds=1",
         "pixel_steps=5",
         "expert_episodes=1",
         f"out={out}",
