@@ -133,12 +133,11 @@ class ExpertCheckConfig:
 
 
 def stage_durations(results: list[EpisodeResult]) -> list[float]:
-    """Median control steps per stage over successful episodes (from reset to the first latch, etc.)."""
+    """Median control steps per stage over successful episodes (reset to the first latch, first to
+    second, ...); stage ``k``'s median is over the episodes that have a stage ``k``."""
     rows = [np.diff([0, *r.stage_done_step]) for r in results if r.success]
-    if not rows:
-        return []
-    width = min(len(r) for r in rows)
-    return [float(np.median([r[k] for r in rows])) for k in range(width)]
+    width = max((len(r) for r in rows), default=0)
+    return [float(np.median([r[k] for r in rows if len(r) > k])) for k in range(width)]
 
 
 def check_experts(cfg: ExpertCheckConfig, progress: bool = True) -> dict:
