@@ -72,6 +72,19 @@ def make(
     return env
 
 
+def suite_texts(tasks: list[str] | None = None) -> list[str]:
+    """Every instruction and stage text the suite (or ``tasks``) can produce, plus the done marker:
+    the corpus the tokenizer's vocabulary is built from."""
+    from .stages import SUBTASK_DONE
+
+    texts = [SUBTASK_DONE]
+    for name in tasks or list_tasks():
+        cls = _task_class(name)
+        for variant in cls.variants:
+            texts += cls.all_texts(variant)
+    return list(dict.fromkeys(texts))
+
+
 def gym_id(task: str) -> str:
     """The gymnasium id of a task: ``sequence_press`` -> ``cogwam/SequencePress-v0``."""
     return "cogwam/" + "".join(part.capitalize() for part in task.split("_")) + "-v0"
@@ -81,4 +94,14 @@ for _name in TASKS:
     if gym_id(_name) not in gym.registry:
         gym.register(id=gym_id(_name), entry_point="cogwam_rl.envs:make", kwargs={"task": _name})
 
-__all__ = ["ACTION_DIM", "CogWAMEnv", "EnvSnapshot", "Expert", "gym_id", "list_tasks", "make", "make_expert"]
+__all__ = [
+    "ACTION_DIM",
+    "CogWAMEnv",
+    "EnvSnapshot",
+    "Expert",
+    "gym_id",
+    "list_tasks",
+    "make",
+    "make_expert",
+    "suite_texts",
+]

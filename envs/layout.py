@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from cogwam_rl import keys
+
 COLORS: tuple[str, ...] = ("red", "green", "blue", "yellow", "purple", "orange")
 RGBA: dict[str, tuple[float, float, float, float]] = {
     "red": (0.85, 0.12, 0.10, 1.0),
@@ -50,7 +52,7 @@ _QUAT0 = _POS0 + 3
 _VIS = _QUAT0 + 4
 _MASK = _VIS + 1
 
-MAX_STAGES = 8
+MAX_STAGES = keys.MAX_STAGES
 """Upper bound on the stage count of any task in the suite (padding length of stage tensors)."""
 
 

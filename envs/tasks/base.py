@@ -54,6 +54,12 @@ class Task(abc.ABC):
         self.failed = False
         self.failure_reason = ""
 
+    # -- vocabulary --------------------------------------------------------------------------------
+    @classmethod
+    @abc.abstractmethod
+    def all_texts(cls, variant: str = "std") -> list[str]:
+        """Every instruction and stage text an episode of this task can produce (for the tokenizer)."""
+
     # -- construction ------------------------------------------------------------------------------
     @abc.abstractmethod
     def build(self, scene: DualArmScene) -> None:

@@ -35,6 +35,19 @@ class Handover(Task):
     max_steps = 300
     description = "left arm picks a block, hands it to the right arm, which puts it on a pad"
 
+    @classmethod
+    def all_texts(cls, variant: str = "std") -> list[str]:
+        texts = []
+        for c in BLOCK_COLORS:
+            texts += [t.format(c=c, p=PAD_COLOR) for t in INSTRUCTIONS]
+            texts += [
+                f"left arm: pick up the {c} block",
+                f"right arm: take the {c} block from the left arm",
+                f"left arm: let go of the {c} block",
+                f"right arm: put the {c} block on the {PAD_COLOR} pad",
+            ]
+        return texts
+
     def build(self, scene: DualArmScene) -> None:
         scene.add_free_box("block", BLOCK_HALF, BLOCK_COLORS[0], (*BLOCK_START, BLOCK_HALF[2]))
         scene.add_pad("pad", PAD_HALF, PAD_COLOR, (*PAD_POS, PAD_HALF[2]))

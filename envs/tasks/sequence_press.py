@@ -12,6 +12,7 @@ order) fails the episode; pressing an already-pressed colour again is ignored.
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 import numpy as np
@@ -46,6 +47,14 @@ class SequencePress(Task):
     name = "sequence_press"
     max_steps = 360
     description = "memorise a colour order shown for 40 steps, then press the buttons in that order"
+
+    @classmethod
+    def all_texts(cls, variant: str = "std") -> list[str]:
+        colors = BUTTON_COLORS
+        orders = [", ".join(p) for n in (3, 4) for p in itertools.permutations(colors, n)]
+        stages = [f"observe the order: {o}" for o in orders]
+        stages += [f"{arm} arm: press the {c} button" for arm in ("left", "right") for c in colors]
+        return list(INSTRUCTIONS) + stages
 
     def build(self, scene: DualArmScene) -> None:
         for color, x in zip(BUTTON_COLORS, BUTTON_X, strict=True):

@@ -1,0 +1,299 @@
+"""The TorchRL adapter: one TorchRL step = one replanning step of a task env.
+
+The policy emits an action chunk ``[*B, H, 12]`` under ``keys.ACTION``; the env executes its first
+``replan_interval`` actions inside the worker (early stop on done; TorchRL's ``MultiAction`` would
+execute every action it is given and keep only the last reward, so the slicing and the reward sum happen
+here), and returns the observation at the next replanning tick with the stage truth of the simulator.
+The KEEP/UPDATE decision happens on the same tick (the paper's semantic offset of -10 frames).
+
+Outer transforms (they see the policy's root keys, which a transform inside ``ParallelEnv`` workers does
+not): the semantic-state primer and :class:`StageProgressReward`.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import torch
+from tensordict import NonTensorData, TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, NonTensor, Unbounded
+from torchrl.envs import EnvBase, ParallelEnv, SerialEnv, Transform, TransformedEnv
+
+from cogwam_rl import keys
+from cogwam_rl.labels import memory_text
+from cogwam_rl.semantic_state import make_tensordict_primer
+from cogwam_rl.tokenizer import Tokenizer
+
+from . import make, suite_texts
+from .base import STATE_BOUND
+from .control import ACTION_DIM
+from .layout import STATE_DIM
+from .scene import CAMERAS
+
+
+@functools.lru_cache(maxsize=1)
+def default_tokenizer() -> Tokenizer:
+    """A tokenizer over the whole suite's checklist and instruction vocabulary."""
+    return Tokenizer.build(suite_texts())
+
+
+class CogWAMTorchEnv(EnvBase):
+    """One task env as a TorchRL ``EnvBase`` with batch size ``[]`` (batch it with Serial/ParallelEnv).
+
+    Args:
+        task: task name.
+        horizon: chunk length ``H`` the policy emits.
+        replan_interval: actions executed per TorchRL step (the paper executes 10 of 25).
+        tokenizer: encodes instructions and true labels (default: :func:`default_tokenizer`).
+        obs_mode: ``"state"``, ``"pixels"`` or ``"state+pixels"``; images are rendered once per tick.
+        text: also return the instruction text as a ``NonTensor`` side channel (for logs).
+        **make_kwargs: forwarded to :func:`cogwam_rl.envs.make` (variant, image_size, reward_mode, ...).
+    """
+
+    def __init__(
+        self,
+        task: str,
+        *,
+        horizon: int = 25,
+        replan_interval: int = 10,
+        tokenizer: Tokenizer | None = None,
+        obs_mode: str = "state",
+        text: bool = True,
+        device: str = "cpu",
+        **make_kwargs,
+    ) -> None:
+        if not 1 <= replan_interval <= horizon:
+            raise ValueError(f"need 1 <= replan_interval <= horizon, got {replan_interval} and {horizon}")
+        super().__init__(device=device, batch_size=torch.Size([]))
+        self.task_name = task
+        self.gym_env = make(task, obs_mode="state", **make_kwargs)
+        if obs_mode not in ("state", "pixels", "state+pixels"):
+            raise ValueError(f"unknown obs_mode {obs_mode!r}; valid: state, pixels, state+pixels")
+        self.with_state, self.with_pixels, self.with_text = (
+            "state" in obs_mode.split("+"),
+            "pixels" in obs_mode,
+            text,
+        )
+        self.horizon, self.replan_interval = int(horizon), int(replan_interval)
+        self.tokenizer = tokenizer or default_tokenizer()
+        self._encoded: dict[tuple[str, int], tuple[torch.Tensor, torch.Tensor]] = {}
+        self._seed: int | None = None
+        self._make_specs()
+
+    # -- specs -------------------------------------------------------------------------------------
+    def _make_specs(self) -> None:
+        s, size = keys.MAX_STAGES, self.gym_env.image_size
+        obs = Composite()
+        if self.with_state:
+            obs[keys.STATE] = Bounded(-STATE_BOUND, STATE_BOUND, (STATE_DIM,), dtype=torch.float32)
+        if self.with_pixels:
+            for cam in CAMERAS:
+                obs[keys.image_key(cam)] = Bounded(0, 255, (3, size, size), dtype=torch.uint8)
+        obs[keys.INSTRUCTION] = Unbounded((keys.INSTRUCTION_LEN,), dtype=torch.int64)
+        obs[keys.INSTRUCTION_LEN_KEY] = Unbounded((), dtype=torch.int64)
+        if self.with_text:
+            obs[keys.INSTRUCTION_TEXT] = NonTensor(shape=(), example_data="instruction")
+        obs[keys.STAGE_MASK] = Categorical(2, (s,), dtype=torch.bool)
+        obs[keys.STAGE_DONE] = Categorical(2, (s,), dtype=torch.bool)
+        obs[keys.STAGE_INDEX] = Unbounded((), dtype=torch.int64)
+        for key in (keys.STAGE_SUCCESS, keys.STAGE_UNSTABLE):
+            obs[key] = Categorical(2, (), dtype=torch.bool)
+        for key in (keys.STAGE_SSR, keys.STAGE_SCORE, keys.STAGE_SHAPING):
+            obs[key] = Unbounded((), dtype=torch.float32)
+        for key in (keys.STAGE_STEPS, keys.STAGE_T, keys.TRUE_SUBTASK_LEN, keys.TRUE_MEMORY_LEN):
+            obs[key] = Unbounded((), dtype=torch.int64)
+        obs[keys.TRUE_SUBTASK] = Unbounded((keys.SUBTASK_LEN,), dtype=torch.int64)
+        obs[keys.TRUE_MEMORY] = Unbounded((keys.MEMORY_LEN,), dtype=torch.int64)
+        self.observation_spec = obs
+        action = Composite()
+        action[keys.ACTION] = Bounded(-1.0, 1.0, (self.horizon, ACTION_DIM), dtype=torch.float32)
+        self.full_action_spec = action
+        self.reward_spec = Unbounded((1,), dtype=torch.float32)
+        self.full_done_spec = Composite(
+            {k: Categorical(2, (1,), dtype=torch.bool) for k in (keys.DONE, keys.TERMINATED, keys.TRUNCATED)}
+        )
+
+    # -- EnvBase -----------------------------------------------------------------------------------
+    def _set_seed(self, seed: int | None) -> None:
+        self._seed = seed
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        seed, self._seed = self._seed, None  # seeded once, then the env's own RNG continues
+        _, info = self.gym_env.reset(seed=seed)
+        out = self._observation(info, shaping=0.0, steps=0)
+        out.update(self._done(False, False))
+        return out
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        chunk = self._check_chunk(tensordict)
+        reward, shaping, steps = 0.0, 0.0, 0
+        terminated = truncated = False
+        info: dict = {}
+        for k in range(self.replan_interval):
+            _, r, terminated, truncated, info = self.gym_env.step(chunk[k])
+            reward += r
+            shaping += self.gym_env.tracker.shaping()
+            steps += 1
+            if terminated or truncated:
+                break
+        out = self._observation(info, shaping=shaping, steps=steps)
+        out.set(keys.REWARD, torch.tensor([reward], dtype=torch.float32))
+        out.update(self._done(terminated, truncated))
+        return out
+
+    # -- helpers -----------------------------------------------------------------------------------
+    def _check_chunk(self, tensordict: TensorDictBase) -> np.ndarray:
+        chunk = tensordict.get(keys.ACTION, None)
+        want = (self.horizon, ACTION_DIM)
+        if chunk is None:
+            raise KeyError(f"the policy wrote no {keys.ACTION}: expected a float chunk of shape {want}")
+        if tuple(chunk.shape) != want or not chunk.dtype.is_floating_point:
+            got = f"{chunk.dtype} {tuple(chunk.shape)}"
+            raise ValueError(f"{keys.ACTION} must be a float tensor of shape {want}, got {got}")
+        return chunk.detach().cpu().numpy().astype(np.float32)
+
+    def _encode(self, text: str, length: int) -> tuple[torch.Tensor, torch.Tensor]:
+        key = (text, length)
+        if key not in self._encoded:
+            ids, n = self.tokenizer.encode_padded(text, length)
+            self._encoded[key] = (torch.as_tensor(ids, dtype=torch.int64), torch.tensor(n, dtype=torch.int64))
+        return self._encoded[key]
+
+    def _observation(self, info: dict, shaping: float, steps: int) -> TensorDict:
+        env, s = self.gym_env, keys.MAX_STAGES
+        n = info["num_stages"]
+        if n > s:
+            raise RuntimeError(f"task {self.task_name} has {n} stages; keys.MAX_STAGES is {s}")
+        out = TensorDict({}, batch_size=[])
+        if self.with_state:
+            out.set(keys.STATE, torch.from_numpy(env._state_vector()))
+        if self.with_pixels:
+            for cam, img in env.render_cameras().items():
+                out.set(keys.image_key(cam), torch.from_numpy(img).permute(2, 0, 1).contiguous())
+        ids, length = self._encode(info["instruction"], keys.INSTRUCTION_LEN)
+        out.set(keys.INSTRUCTION, ids.clone())
+        out.set(keys.INSTRUCTION_LEN_KEY, length.clone())
+        if self.with_text:
+            out.set(keys.INSTRUCTION_TEXT, NonTensorData(info["instruction"]))
+        mask = torch.zeros(s, dtype=torch.bool)
+        mask[:n] = True
+        done = torch.zeros(s, dtype=torch.bool)
+        done[:n] = torch.from_numpy(np.asarray(info["stages_done"]))
+        out.set(keys.STAGE_MASK, mask)
+        out.set(keys.STAGE_DONE, done)
+        out.set(keys.STAGE_INDEX, torch.tensor(info["stage_index"], dtype=torch.int64))
+        out.set(keys.STAGE_SUCCESS, torch.tensor(info["success"]))
+        out.set(keys.STAGE_UNSTABLE, torch.tensor(info["unstable"]))
+        out.set(keys.STAGE_SSR, torch.tensor(info["ssr"], dtype=torch.float32))
+        out.set(keys.STAGE_SCORE, torch.tensor(info["score"], dtype=torch.float32))
+        out.set(keys.STAGE_SHAPING, torch.tensor(shaping, dtype=torch.float32))
+        out.set(keys.STAGE_STEPS, torch.tensor(steps, dtype=torch.int64))
+        out.set(keys.STAGE_T, torch.tensor(info["t"], dtype=torch.int64))
+        sub_ids, sub_len = self._encode(info["subtask"], keys.SUBTASK_LEN)
+        mem_ids, mem_len = self._encode(memory_text(info["completed"]), keys.MEMORY_LEN)
+        out.set(keys.TRUE_SUBTASK, sub_ids.clone())
+        out.set(keys.TRUE_SUBTASK_LEN, sub_len.clone())
+        out.set(keys.TRUE_MEMORY, mem_ids.clone())
+        out.set(keys.TRUE_MEMORY_LEN, mem_len.clone())
+        return out
+
+    @staticmethod
+    def _done(terminated: bool, truncated: bool) -> dict[str, torch.Tensor]:
+        return {
+            keys.TERMINATED: torch.tensor([terminated]),
+            keys.TRUNCATED: torch.tensor([truncated]),
+            keys.DONE: torch.tensor([terminated or truncated]),
+        }
+
+
+class StageProgressReward(Transform):
+    """Replaces the base reward by stage progress over the tick, minus a cost per regeneration.
+
+    ``reward = newly completed stages + 1 on success [+ dense_scale x in-stage shaping]
+    - regen_cost x UPDATE``. Stage progress is read from ``("stage", "done")`` at the root (previous
+    tick) and in ``next``; the decision from the policy's root ``("gate", "decision")``. Apply it on the
+    outer env: inside ``ParallelEnv`` workers the policy's root keys are not visible.
+    """
+
+    def __init__(self, regen_cost: float = 0.0, dense_scale: float = 0.0) -> None:
+        super().__init__(in_keys=[keys.STAGE_DONE, keys.STAGE_SUCCESS], out_keys=[keys.REWARD])
+        self.regen_cost, self.dense_scale = float(regen_cost), float(dense_scale)
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        prev_done = tensordict.get(keys.STAGE_DONE)
+        done = next_tensordict.get(keys.STAGE_DONE)
+        newly = (done.sum(-1) - prev_done.sum(-1)).clamp_min(0).float()
+        success = next_tensordict.get(keys.STAGE_SUCCESS) & ~tensordict.get(keys.STAGE_SUCCESS)
+        reward = newly + success.float()
+        if self.dense_scale:
+            reward = reward + self.dense_scale * next_tensordict.get(keys.STAGE_SHAPING)
+        if self.regen_cost:
+            decision = tensordict.get(keys.GATE_DECISION, None)
+            if decision is None:
+                raise KeyError(f"regen_cost={self.regen_cost} needs the policy's {keys.GATE_DECISION}")
+            reward = reward - self.regen_cost * decision.float()
+        next_tensordict.set(keys.REWARD, reward.unsqueeze(-1))
+        return next_tensordict
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        return tensordict_reset
+
+
+class CogWAMTorchRLEnv(TransformedEnv):
+    """What :func:`make_torchrl_env` returns: the (batched) env with the semantic primer and the stage
+    reward; ``tokenizer`` is the tokenizer it encodes with."""
+
+    tokenizer: Tokenizer
+
+
+def make_torchrl_env(
+    task: str,
+    *,
+    num_envs: int = 1,
+    parallel: bool = False,
+    horizon: int = 25,
+    replan_interval: int = 10,
+    tokenizer: Tokenizer | None = None,
+    regen_cost: float = 0.0,
+    dense_scale: float = 0.0,
+    mp_start_method: str | None = None,
+    **make_kwargs,
+) -> CogWAMTorchRLEnv:
+    """A task as a TorchRL env: ``SerialEnv`` for ``num_envs > 1``, ``ParallelEnv`` with ``parallel``.
+
+    Args:
+        task: task name (:func:`cogwam_rl.envs.list_tasks`).
+        num_envs: batch size (1 = an unbatched env).
+        parallel: run the envs in worker processes.
+        horizon: action chunk length the policy emits.
+        replan_interval: actions executed per step.
+        tokenizer: the tokenizer to encode with (at evaluation: the checkpoint's).
+        regen_cost: reward cost per UPDATE (gate fine-tuning sets it).
+        dense_scale: weight of the in-stage shaping term (0 = stage reward only).
+        mp_start_method: ``ParallelEnv`` worker start method (TorchRL's default when None; ``"spawn"``
+            needs the usual ``if __name__ == "__main__":`` guard in scripts).
+        **make_kwargs: ``obs_mode``, ``image_size``, ``variant``, ``text`` ... for each env.
+    """
+    if num_envs < 1:
+        raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+    tokenizer = tokenizer or default_tokenizer()
+    factory = functools.partial(
+        CogWAMTorchEnv,
+        task,
+        horizon=horizon,
+        replan_interval=replan_interval,
+        tokenizer=tokenizer,
+        **make_kwargs,
+    )
+    if num_envs == 1 and not parallel:
+        base: EnvBase = factory()
+    elif parallel:
+        base = ParallelEnv(num_envs, factory, mp_start_method=mp_start_method)
+    else:
+        base = SerialEnv(num_envs, factory)
+    env = CogWAMTorchRLEnv(base)
+    env.append_transform(make_tensordict_primer(tokenizer, tuple(base.batch_size)))
+    env.append_transform(StageProgressReward(regen_cost=regen_cost, dense_scale=dense_scale))
+    env.tokenizer = tokenizer
+    return env
