@@ -60,6 +60,15 @@ def _experts(overrides: list[str], progress: bool) -> None:
         print(f"\nwritten: {cfg.out}")
 
 
+def _demos(overrides: list[str], progress: bool) -> None:
+    from cogwam_rl.envs.demos import DemosConfig, format_summary, make_demos
+
+    cfg = compose("demos", overrides, DemosConfig)
+    meta = make_demos(cfg, progress=progress)
+    print(format_summary(meta))
+    print(f"\nwritten: {cfg.out}")
+
+
 def _quickstart(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.algos.quickstart import QuickstartConfig, run
 
@@ -71,6 +80,7 @@ COMMANDS: dict[str, Command] = {
     "gallery": Command("gallery", "render every task's cameras to PNG", _gallery),
     "bench env": Command("bench_env", "physics / env / pixel / expert throughput per task", _bench_env),
     "experts": Command("experts", "expert success from reset and perturbed states; random policy", _experts),
+    "demos": Command("demos", "scripted-expert demonstrations with semantic labels (TED layout)", _demos),
     "quickstart": Command("quickstart", "the main job (make quickstart)", _quickstart),
 }
 
@@ -150,6 +160,7 @@ def _schemas() -> dict[str, type]:
     from cogwam_rl.algos.quickstart import QuickstartConfig
     from cogwam_rl.envs.bench import BenchEnvConfig
     from cogwam_rl.envs.catalog import EnvsConfig
+    from cogwam_rl.envs.demos import DemosConfig
     from cogwam_rl.envs.expert_eval import ExpertCheckConfig
     from cogwam_rl.envs.gallery import GalleryConfig
 
@@ -159,6 +170,7 @@ def _schemas() -> dict[str, type]:
         "bench_env": BenchEnvConfig,
         "experts": ExpertCheckConfig,
         "quickstart": QuickstartConfig,
+        "demos": DemosConfig,
     }
 
 

@@ -90,7 +90,7 @@ def memory_text(items: list[str]) -> str:
 
 
 def parse_memory_text(text: str) -> list[str]:
-    """Inverse of :func:`memory_text`: ``"None."`` -> ``[]``, ``"a. b."`` -> ``["a", "b"]``.
+    """Inverse of :func:`memory_text`: ``"None."`` (any case) -> ``[]``, ``"a. b."`` -> ``["a", "b"]``.
 
     Args:
         text: a memory text; surrounding whitespace is ignored.
@@ -103,7 +103,7 @@ def parse_memory_text(text: str) -> list[str]:
             :func:`memory_text` would reject).
     """
     text = text.strip()
-    if text == MEMORY_NONE:
+    if normalize(text) == normalize(MEMORY_NONE):  # also the casefolded "none." a tokenizer decodes
         return []
     if not text.endswith("."):
         raise ValueError(f"memory text {text!r} is neither {MEMORY_NONE!r} nor items ending with '.'")

@@ -1,0 +1,323 @@
+"""Demonstration datasets: loading (``TensorDict.load_memmap``, never unpickling), decision labels,
+the physical and semantic batch samplers, and the UPDATE-share guard.
+
+Decision labels are derived at load time from frames ``t`` and ``t - offset`` (official contract, paper
+App. C): UPDATE where ``t < offset`` or the subtask or completed-events text differs from ``offset``
+frames earlier. Frames with ``t < offset`` are not *valid* for the decision loss and the scoring, but
+they stay in the generation pool (in ``sequence_press`` they are where the order is seen).
+
+Semantic batches come from a boundary-aware sampler over decision points on the replanning phase
+(``t % replan_interval == 0``): an UPDATE pool, a hard-KEEP pool (KEEP one replanning interval before or
+after an UPDATE) and a random-KEEP pool, drawn 2 / 2 / 2 by default, like the official loader.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+
+from . import keys
+from .labels import MEMORY_NONE, SUBTASK_START, generation_target, memory_increment, parse_memory_text
+from .tokenizer import Tokenizer
+
+LAYOUT_VERSION = "cogwam-demos-1"
+GENERATION_LEN = 96
+POOLS = ("update", "hard_keep", "random_keep")
+
+
+def load_shards(path: Path, meta: dict) -> TensorDict:
+    """Every shard of a dataset, concatenated in shard order (memory-mapped files read into memory)."""
+    tds = [TensorDict.load_memmap(path / "shards" / s["name"]) for s in meta["shards"] if s["frames"] > 0]
+    if not tds:
+        raise ValueError(f"dataset {path} holds no frames")
+    return torch.cat([td.to_tensordict() for td in tds])
+
+
+def frame_decision_labels(td: TensorDict, offset: int = 10) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(labels, valid)`` per frame of a concatenation of whole episodes (``[N]`` int64 / bool).
+
+    Token ids are compared, which equals comparing N1-normalised texts because the tokenizer
+    normalises (casefolds, collapses whitespace) before encoding and the texts share one construction.
+    """
+    frame = td.get("frame")
+    n = frame.shape[0]
+    valid = frame >= offset
+    prev = torch.arange(n) - offset
+    prev = prev.clamp_min(0)
+    changed = torch.zeros(n, dtype=torch.bool)
+    for key in (("text", "subtask"), ("text", "complete")):
+        ids = td.get(key)
+        changed |= (ids != ids[prev]).any(-1)
+    labels = torch.where(valid, changed, torch.ones_like(changed)).long()
+    return labels, valid
+
+
+def decision_points(td: TensorDict, replan_interval: int = 10) -> torch.Tensor:
+    """Indices of the frames on the replanning phase (``frame % replan_interval == 0``)."""
+    return torch.nonzero(td.get("frame") % replan_interval == 0).squeeze(-1)
+
+
+def compute_stats(path: Path, meta: dict, replan_interval: int = 10, offset: int = 10) -> tuple[dict, dict]:
+    """Normalisation statistics (train split) and a per-task summary (frames, episodes, UPDATE share)."""
+    td = load_shards(path, meta)
+    split = _frame_split(meta, len(td))
+    train = td[torch.from_numpy(split == "train")] if (split == "train").any() else td
+    state, action = train.get(keys.STATE).double(), train.get("action").double()
+    stats = {
+        "state_mean": state.mean(0).tolist(),
+        "state_std": state.std(0).clamp_min(1e-6).tolist(),
+        "action_mean": action.mean(0).tolist(),
+        "action_std": action.std(0).clamp_min(1e-6).tolist(),
+        "action_min": action.min(0).values.tolist(),
+        "action_max": action.max(0).values.tolist(),
+    }
+    labels, valid = frame_decision_labels(td, offset)
+    dps = decision_points(td, replan_interval)
+    tasks = _frame_tasks(meta, len(td))
+    summary = {}
+    for task in sorted(set(tasks.tolist())):
+        mine = dps[torch.from_numpy(tasks[dps.numpy()] == task)]
+        scored = mine[valid[mine]]
+        shards = [s for s in meta["shards"] if s["task"] == task]
+        summary[task] = {
+            "episodes": sum(len(s["episodes"]) for s in shards),
+            "attempted": sum(s["attempted"] for s in shards),
+            "frames": sum(s["frames"] for s in shards),
+            "decision_points": int(len(scored)),
+            "update_share": float(labels[scored].float().mean()) if len(scored) else 0.0,
+        }
+    return stats, summary
+
+
+def _frame_split(meta: dict, n: int) -> np.ndarray:
+    out = np.empty(n, dtype=object)
+    base = 0
+    for shard in meta["shards"]:
+        for ep in shard["episodes"]:
+            out[base + ep["start"] : base + ep["start"] + ep["length"]] = ep["split"]
+        base += shard["frames"]
+    return out
+
+
+def _frame_tasks(meta: dict, n: int) -> np.ndarray:
+    out = np.empty(n, dtype=object)
+    base = 0
+    for shard in meta["shards"]:
+        out[base : base + shard["frames"]] = shard["task"]
+        base += shard["frames"]
+    return out
+
+
+@dataclass
+class BatchSpec:
+    """Sizes of the two streams (paper Sec. 3.5: a physical batch over frames and a semantic batch)."""
+
+    horizon: int = 25
+    future_stride: int = 16
+    semantic_counts: tuple[int, int, int] = (2, 2, 2)
+
+
+class DemoDataset:
+    """A split of a ``cogwam-rl demos`` dataset with its samplers.
+
+    Args:
+        path: dataset folder.
+        split: ``"train"``, ``"val"`` or ``"all"``.
+        offset: decision-label offset (frames).
+        replan_interval: spacing of decision points.
+        update_share_band: allowed ``[low, high]`` UPDATE share over valid decision points.
+        allow_update_share: load even when the share is outside the band (explicit override).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        split: str = "train",
+        *,
+        offset: int = 10,
+        replan_interval: int = 10,
+        update_share_band: tuple[float, float] = (0.05, 0.95),
+        allow_update_share: bool = False,
+    ) -> None:
+        self.path = Path(path)
+        meta_path = self.path / "metadata.json"
+        if not meta_path.is_file():
+            raise FileNotFoundError(f"no dataset at {self.path} (missing metadata.json)")
+        self.meta = json.loads(meta_path.read_text())
+        if self.meta.get("layout_version") != LAYOUT_VERSION:
+            raise ValueError(
+                f"{self.path}: layout {self.meta.get('layout_version')!r}, expected {LAYOUT_VERSION!r}"
+            )
+        if not self.meta.get("complete"):
+            raise ValueError(
+                f"{self.path} is incomplete: rerun `cogwam-rl demos` with the same settings to resume"
+            )
+        if split not in ("train", "val", "all"):
+            raise ValueError(f"unknown split {split!r}; valid: train, val, all")
+        self.tokenizer = Tokenizer.load(self.path / "tokenizer.json")
+        if self.tokenizer.hash != self.meta["vocab_hash"]:
+            raise ValueError(f"{self.path}/tokenizer.json does not match the dataset's vocabulary hash")
+        self.offset, self.replan_interval = offset, replan_interval
+        td = load_shards(self.path, self.meta)
+        frame_split = _frame_split(self.meta, len(td))
+        keep = np.ones(len(td), bool) if split == "all" else frame_split == split
+        if not keep.any():
+            raise ValueError(f"{self.path} has no frames in split {split!r}")
+        labels, valid = frame_decision_labels(td, offset)  # on whole episodes, before selecting
+        self.td = td[torch.from_numpy(keep)]
+        self.labels, self.valid = labels[torch.from_numpy(keep)], valid[torch.from_numpy(keep)]
+        frame = self.td.get("frame")
+        # episode bounds per frame (episodes are contiguous)
+        starts = torch.nonzero(frame == 0).squeeze(-1)
+        ends = torch.cat([starts[1:], torch.tensor([len(frame)])])
+        ep_of = torch.bucketize(torch.arange(len(frame)), starts, right=True) - 1
+        self.ep_start, self.ep_end = starts[ep_of], ends[ep_of]
+        self._build_pools()
+        self._check_update_share(update_share_band, allow_update_share)
+
+    # -- sizes and guard ---------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.td)
+
+    @property
+    def stats(self) -> dict:
+        return self.meta["stats"]
+
+    @property
+    def update_share(self) -> float:
+        scored = self.decision_points[self.valid[self.decision_points]]
+        return float(self.labels[scored].float().mean()) if len(scored) else 0.0
+
+    def _check_update_share(self, band: tuple[float, float], allow: bool) -> None:
+        share, (lo, hi) = self.update_share, band
+        if not lo <= share <= hi and not allow:
+            raise ValueError(
+                f"{self.path}: UPDATE share of valid decision points is {share:.3f}, outside the "
+                f"configured band [{lo}, {hi}]; a decision head trained on it would collapse. "
+                "Fix the data or pass allow_update_share=True to override"
+            )
+
+    # -- pools -------------------------------------------------------------------------------------
+    def _build_pools(self) -> None:
+        dps = decision_points(self.td, self.replan_interval)
+        self.decision_points = dps
+        lab, val = self.labels[dps], self.valid[dps]
+        is_update = lab == 1
+        # neighbours one replanning interval before / after, inside the same episode
+        before = dps - self.replan_interval
+        after = dps + self.replan_interval
+        near = torch.zeros(len(dps), dtype=torch.bool)
+        for nb in (before, after):
+            inside = (nb >= self.ep_start[dps]) & (nb < self.ep_end[dps])
+            nb_c = nb.clamp(0, len(self.td) - 1)
+            near |= (
+                inside & (self.labels[nb_c] == 1) & (self.td.get("frame")[nb_c] % self.replan_interval == 0)
+            )
+        keep_ok = (~is_update) & val
+        self.pools = {
+            "update": dps[is_update],  # includes t < offset: generation only (valid False)
+            "hard_keep": dps[keep_ok & near],
+            "random_keep": dps[keep_ok & ~near],
+        }
+
+    # -- batches -----------------------------------------------------------------------------------
+    def _observation(self, idx: torch.Tensor) -> TensorDict:
+        cols = [keys.STATE, keys.INSTRUCTION, keys.INSTRUCTION_LEN_KEY, keys.STAGE_MASK, keys.STAGE_DONE]
+        cols += [k for k in self.td.keys(True, True) if isinstance(k, tuple) and k[:2] == keys.IMAGE]
+        return self.td[idx].select(*[c for c in cols if c in self.td.keys(True, True)])
+
+    def physical_batch(
+        self, batch_size: int, spec: BatchSpec | None = None, generator: torch.Generator | None = None
+    ) -> TensorDict:
+        """Frames sampled uniformly, with action-chunk targets masked at episode ends and the future
+        observation ``future_stride`` frames ahead (the world branch's target).
+
+        Returns keys: the observation keys, ``keys.ACTION`` ``[B, H, 12]``, ``"action_is_pad"`` ``[B, H]``,
+        ``("future", "state")`` ``[B, 304]``, ``("future", "valid")`` ``[B]``, and the annotated semantic
+        state at the frame (``keys.SEM_*``).
+        """
+        spec = spec or BatchSpec()
+        idx = torch.randint(len(self.td), (batch_size,), generator=generator)
+        out = self._observation(idx)
+        steps = idx[:, None] + torch.arange(spec.horizon)[None]
+        end = self.ep_end[idx][:, None]
+        pad = steps >= end
+        actions = self.td.get("action")[torch.minimum(steps, end - 1)]
+        actions[pad] = 0.0
+        out.set(keys.ACTION, actions)
+        out.set("action_is_pad", pad)
+        fut = idx + spec.future_stride
+        fut_ok = fut < self.ep_end[idx]
+        out.set(("future", "state"), self.td.get(keys.STATE)[torch.minimum(fut, self.ep_end[idx] - 1)])
+        out.set(("future", "valid"), fut_ok)
+        self._set_annotated(out, idx)
+        return out
+
+    def _set_annotated(self, out: TensorDict, idx: torch.Tensor) -> None:
+        out.set(keys.SEM_MEMORY, self.td.get(("text", "complete"))[idx])
+        out.set(keys.SEM_MEMORY_LEN, self.td.get(("text", "complete_len"))[idx])
+        out.set(keys.SEM_SUBTASK, self.td.get(("text", "subtask"))[idx])
+        out.set(keys.SEM_SUBTASK_LEN, self.td.get(("text", "subtask_len"))[idx])
+
+    def semantic_batch(
+        self, spec: BatchSpec | None = None, generator: torch.Generator | None = None
+    ) -> TensorDict:
+        """Decision points drawn from the three pools (``spec.semantic_counts``), with the previous
+        semantic state ``S_{t-}`` (annotation at ``t - offset``; the reset state for ``t < offset``), the
+        decision label and validity, and the generation target ``Memory Add: ... Current Subtask: ...``.
+        """
+        spec = spec or BatchSpec()
+        chosen, pool_ids = [], []
+        for p, (name, count) in enumerate(zip(POOLS, spec.semantic_counts, strict=True)):
+            pool = self.pools[name]
+            if count and len(pool) == 0:
+                raise ValueError(f"{self.path}: the {name} pool is empty")
+            pick = pool[torch.randint(len(pool), (count,), generator=generator)]
+            chosen.append(pick)
+            pool_ids.append(torch.full((count,), p))
+        idx = torch.cat(chosen)
+        out = self._observation(idx)
+        prev = idx - self.offset
+        fresh = self.td.get("frame")[idx] < self.offset
+        prev_c = prev.clamp_min(0)
+        reset = self._reset_ids()
+        for key, src in ((keys.SEM_MEMORY, ("text", "complete")), (keys.SEM_SUBTASK, ("text", "subtask"))):
+            ids = self.td.get(src)[prev_c].clone()
+            lens = self.td.get((src[0], src[1] + "_len"))[prev_c].clone()
+            ids[fresh], lens[fresh] = reset[key]
+            out.set(key, ids)
+            out.set((key[0], key[1] + "_len"), lens)
+        out.set(("target", "decision"), self.labels[idx])
+        out.set(("target", "valid"), self.valid[idx])
+        gen = [
+            self._generation_target(int(i), int(p), bool(f))
+            for i, p, f in zip(idx, prev_c, fresh, strict=True)
+        ]
+        out.set(("target", "generation"), torch.stack([g[0] for g in gen]))
+        out.set(("target", "generation_len"), torch.stack([g[1] for g in gen]))
+        out.set(("target", "pool"), torch.cat(pool_ids))
+        return out
+
+    def _reset_ids(self) -> dict:
+        m, m_len = self.tokenizer.encode_padded(MEMORY_NONE, keys.MEMORY_LEN)
+        s, s_len = self.tokenizer.encode_padded(SUBTASK_START, keys.SUBTASK_LEN)
+        return {
+            keys.SEM_MEMORY: (torch.as_tensor(m), torch.tensor(m_len)),
+            keys.SEM_SUBTASK: (torch.as_tensor(s), torch.tensor(s_len)),
+        }
+
+    def _text(self, key: tuple[str, str], i: int) -> str:
+        n = int(self.td.get((key[0], key[1] + "_len"))[i])
+        return self.tokenizer.decode(self.td.get(key)[i, :n].tolist())
+
+    def _generation_target(self, i: int, prev: int, fresh: bool) -> tuple[torch.Tensor, torch.Tensor]:
+        cur_items = parse_memory_text(self._text(("text", "complete"), i))
+        prev_items = [] if fresh else parse_memory_text(self._text(("text", "complete"), prev))
+        text = generation_target(memory_increment(prev_items, cur_items), self._text(("text", "subtask"), i))
+        ids, n = self.tokenizer.encode_padded(text, GENERATION_LEN)
+        return torch.as_tensor(ids), torch.tensor(n)

@@ -1,0 +1,101 @@
+"""Demonstrations: TED layout, labels consistent with ``labels.py``, samplers, guard and resumption."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+import torch
+
+from cogwam_rl import keys
+from cogwam_rl.dataset import BatchSpec, DemoDataset
+from cogwam_rl.envs.demos import DemosConfig, make_demos
+from cogwam_rl.labels import decision_labels, parse_memory_text
+
+
+@pytest.fixture(scope="module")
+def dataset_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demos")
+    cfg = DemosConfig(episodes=4, shard_episodes=2, workers=1, val_fraction=0.25, out=str(out))
+    make_demos(cfg, progress=False)
+    return out
+
+
+def test_metadata_and_ted_layout(dataset_dir):
+    meta = json.loads((dataset_dir / "metadata.json").read_text())
+    assert meta["complete"] and set(meta["summary"]) == {"sequence_press", "handover"}
+    for task, summary in meta["summary"].items():
+        assert summary["episodes"] == 4 and summary["frames"] > 100 and 0 < summary["update_share"] < 1, task
+    assert len(meta["stats"]["state_mean"]) == 304 and len(meta["stats"]["action_std"]) == 12
+    seeds = [ep["seed"] for s in meta["shards"] for ep in s["episodes"]]
+    assert len(set(seeds)) == len(seeds) and all(1_000_000 <= s < 2_000_000 for s in seeds)
+    ds = DemoDataset(dataset_dir, "all")
+    td = ds.td
+    assert ("next", *keys.STATE) in td.keys(True, True) and ("next", "reward") in td.keys(True, True)
+    # TED: next observation of frame t is the observation of frame t + 1 inside an episode
+    same_ep = td["episode"][1:] == td["episode"][:-1]
+    assert torch.equal(td["next", *keys.STATE][:-1][same_ep], td[keys.STATE][1:][same_ep])
+    assert td["next", "done"].sum() == 8  # one terminal frame per episode
+
+
+def test_frame_labels_match_labels_module(dataset_dir):
+    ds = DemoDataset(dataset_dir, "all")
+    td, tok = ds.td, ds.tokenizer
+    first = torch.nonzero(td["frame"] == 0).squeeze(-1).tolist() + [len(td)]
+    for a, b in zip(first[:-1], first[1:], strict=True):
+        subtasks = [
+            tok.decode(td["text", "subtask"][i, : td["text", "subtask_len"][i]].tolist()) for i in range(a, b)
+        ]
+        memories = [
+            parse_memory_text(tok.decode(td["text", "complete"][i, : td["text", "complete_len"][i]].tolist()))
+            for i in range(a, b)
+        ]
+        labels, valid = decision_labels(subtasks, memories, offset=10)
+        np.testing.assert_array_equal(labels, ds.labels[a:b].numpy())
+        np.testing.assert_array_equal(valid, ds.valid[a:b].numpy())
+
+
+def test_semantic_pools_come_out_one_to_one_to_one(dataset_dir):
+    ds = DemoDataset(dataset_dir, "train")
+    gen = torch.Generator().manual_seed(0)
+    batch = ds.semantic_batch(BatchSpec(semantic_counts=(4, 4, 4)), generator=gen)
+    assert torch.bincount(batch["target", "pool"], minlength=3).tolist() == [4, 4, 4]
+    assert (batch["target", "decision"][:4] == 1).all() and (batch["target", "decision"][4:] == 0).all()
+    assert batch["target", "valid"][4:].all()
+    text = ds.tokenizer.decode(
+        batch["target", "generation"][0, : batch["target", "generation_len"][0]].tolist()
+    )
+    assert text.startswith("Memory Add:") and "Current Subtask:" in text
+
+
+def test_physical_batch_masks_chunks_at_episode_end(dataset_dir):
+    ds = DemoDataset(dataset_dir, "train")
+    batch = ds.physical_batch(64, BatchSpec(horizon=25), generator=torch.Generator().manual_seed(1))
+    pad = batch["action_is_pad"]
+    assert batch[keys.ACTION].shape == (64, 25, 12) and pad.any() and (~pad[:, 0]).all()
+    assert (batch[keys.ACTION][pad] == 0).all()
+
+
+def test_update_share_guard(dataset_dir):
+    with pytest.raises(ValueError, match=r"UPDATE share of valid decision points is 0\.\d+"):
+        DemoDataset(dataset_dir, update_share_band=(0.0, 0.01))
+    DemoDataset(dataset_dir, update_share_band=(0.0, 0.01), allow_update_share=True)
+
+
+def test_resume_after_interruption(dataset_dir, tmp_path):
+    out = tmp_path / "resume"
+    shutil.copytree(dataset_dir, out)
+    meta = json.loads((out / "metadata.json").read_text())
+    lost = meta["shards"].pop()  # the last shard was never recorded ...
+    meta["complete"] = False
+    (out / "metadata.json").write_text(json.dumps(meta))
+    shutil.rmtree(out / "shards" / lost["name"])
+    (out / "shards" / f".tmp-{lost['name']}").mkdir()  # ... and left a half-written folder
+    cfg = DemosConfig(episodes=4, shard_episodes=2, workers=1, val_fraction=0.25, out=str(out))
+    resumed = make_demos(cfg, progress=False)
+    assert resumed["complete"] and len(resumed["shards"]) == 4
+    assert resumed["summary"] == json.loads((dataset_dir / "metadata.json").read_text())["summary"]
+    with pytest.raises(ValueError, match="another config"):
+        make_demos(DemosConfig(episodes=5, workers=1, out=str(out)), progress=False)
