@@ -141,3 +141,28 @@ def test_pixels_are_channel_first_uint8():
     td = env.reset()
     img = td.get(keys.image_key("head"))
     assert img.shape == (3, 32, 32) and img.dtype == torch.uint8 and img.float().std() > 1
+
+
+def test_tokenizer_round_trips_every_suite_text():
+    from cogwam_rl.envs.torchrl_env import default_tokenizer
+    from cogwam_rl.labels import normalize
+
+    tok = default_tokenizer()
+    for text in E.suite_texts():
+        assert normalize(tok.decode(tok.encode(text))) == normalize(text)
+        assert len(tok.encode(text)) <= keys.INSTRUCTION_LEN
+    for task in E.list_tasks():  # every stage text fits the padded subtask length
+        env = E.make(task)
+        for seed in range(10):
+            _, info = env.reset(seed=seed)
+            assert max(len(tok.encode(t)) for t in info["stage_texts"]) <= keys.SUBTASK_LEN
+
+
+def test_true_labels_follow_the_stage_checklist():
+    env = make_torchrl_env("handover")
+    td = env.reset()
+    tok = env.tokenizer
+    sub = tok.decode(td[keys.TRUE_SUBTASK][: td[keys.TRUE_SUBTASK_LEN]].tolist())
+    mem = tok.decode(td[keys.TRUE_MEMORY][: td[keys.TRUE_MEMORY_LEN]].tolist())
+    assert sub.startswith("left arm: pick up the") and mem == "none."
+    assert td[keys.STAGE_MASK].sum() == 4 and not td[keys.STAGE_DONE].any()
