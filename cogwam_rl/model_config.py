@@ -1,0 +1,56 @@
+"""Model configuration shared by every component of the CogWAM policy (``configs/model/*.yaml``).
+
+Sizes: ``tiny`` (tests, under 1M parameters), ``small`` (CPU runs), ``base`` (GPU; the paper's
+proportions scaled down: the world stream narrower than the action stream, same depth). Ablations
+(paper Sec. 4): ``semantic=False`` (no Semantic State anywhere), ``world=False`` (no world stream: the
+"Action MoT"), ``shared_query=True`` (one query set for both streams).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass
+class ModelConfig:
+    """Attributes:
+    name: preset name.
+    d_model: planner width (the VLM's role); also the width of the visual tokens Z_t.
+    n_layers / n_heads / ffn_mult: planner transformer depth, heads, feed-forward multiplier.
+    world_width / action_width: widths of the two MoT streams (world narrower than action).
+    mot_layers / mot_heads / mot_head_dim: MoT depth and the shared attention's heads x head dim.
+    n_world_queries: WORLD queries (paper: 16); ACTION queries = ``horizon``.
+    horizon / action_dim: action chunk shape the action stream generates.
+    teacher_dim: width of each future-latent token (the frozen teacher's output).
+    image_patch: patch size of the image stem (pixels per side).
+    max_new_tokens: generation budget on UPDATE (paper: 96).
+    fm_shift / fm_train_timesteps / fm_inference_steps: flow matching (paper: 5, 1000, 20 Euler steps).
+    semantic / world / shared_query: ablation switches.
+    decision_threshold: UPDATE when sigmoid-like P(UPDATE) >= threshold (the ``event`` gate).
+    dropout: dropout everywhere (0 at these sizes).
+    """
+
+    name: str = "tiny"
+    d_model: int = 64
+    n_layers: int = 2
+    n_heads: int = 4
+    ffn_mult: int = 2
+    world_width: int = 32
+    action_width: int = 64
+    mot_layers: int = 2
+    mot_heads: int = 4
+    mot_head_dim: int = 16
+    n_world_queries: int = 16
+    horizon: int = 25
+    action_dim: int = 12
+    teacher_dim: int = 16
+    image_patch: int = 8
+    max_new_tokens: int = 96
+    fm_shift: float = 5.0
+    fm_train_timesteps: int = 1000
+    fm_inference_steps: int = 20
+    semantic: bool = True
+    world: bool = True
+    shared_query: bool = False
+    decision_threshold: float = 0.5
+    dropout: float = 0.0
