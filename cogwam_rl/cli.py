@@ -47,6 +47,15 @@ def _bench_env(overrides: list[str], _: bool) -> None:
         print(f"\nwritten: {cfg.out}")
 
 
+def _bench_policy(overrides: list[str], _: bool) -> None:
+    from cogwam_rl.algos.bench_policy import BenchPolicyConfig, bench_policy, format_table
+
+    cfg = compose("bench_policy", overrides, BenchPolicyConfig)
+    print(format_table(bench_policy(cfg)))
+    if cfg.out:
+        print(f"\nwritten: {cfg.out}")
+
+
 def _experts(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.envs.expert_eval import ExpertCheckConfig, check_experts, format_table
 
@@ -79,6 +88,9 @@ COMMANDS: dict[str, Command] = {
     "envs": Command("envs", "list the tasks with their stage checklists", _envs),
     "gallery": Command("gallery", "render every task's cameras to PNG", _gallery),
     "bench env": Command("bench_env", "physics / env / pixel / expert throughput per task", _bench_env),
+    "bench policy": Command(
+        "bench_policy", "per-gate decide / generate / act cost of the policy", _bench_policy
+    ),
     "experts": Command("experts", "expert success from reset and perturbed states; random policy", _experts),
     "demos": Command("demos", "scripted-expert demonstrations with semantic labels (TED layout)", _demos),
     "quickstart": Command("quickstart", "the main job (make quickstart)", _quickstart),
@@ -108,7 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
         words = name.split()
         if len(words) == 2:
             if bench is None:
-                bench_parser = sub.add_parser(words[0], help="benchmarks (bench env)")
+                bench_parser = sub.add_parser(words[0], help="benchmarks (bench env, bench policy)")
                 bench = bench_parser.add_subparsers(dest="target", metavar="TARGET")
             p = bench.add_parser(
                 words[1],
@@ -157,6 +169,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _schemas() -> dict[str, type]:
+    from cogwam_rl.algos.bench_policy import BenchPolicyConfig
     from cogwam_rl.algos.quickstart import QuickstartConfig
     from cogwam_rl.envs.bench import BenchEnvConfig
     from cogwam_rl.envs.catalog import EnvsConfig
@@ -171,6 +184,7 @@ def _schemas() -> dict[str, type]:
         "experts": ExpertCheckConfig,
         "quickstart": QuickstartConfig,
         "demos": DemosConfig,
+        "bench_policy": BenchPolicyConfig,
     }
 
 

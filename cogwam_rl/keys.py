@@ -26,6 +26,7 @@ key                                 dtype      shape          by         where  
 ("stage", "shaping")                float32    [*B]           env        root/next  0 (tick sum)
 ("stage", "steps")                  int64      [*B]           env        root/next  0 (steps run)
 ("stage", "t")                      int64      [*B]           env        root/next  0 (control step)
+("stage", "changed")                bool       [*B]           env        root/next  False (this tick)
 ("truth", "subtask")                int64      [*B, Ls]       env        root/next  first stage
 ("truth", "subtask_len")            int64      [*B]           env        root/next  its length
 ("truth", "memory")                 int64      [*B, Lm]       env        root/next  "None."
@@ -89,6 +90,7 @@ STAGE_UNSTABLE = ("stage", "unstable")
 STAGE_SHAPING = ("stage", "shaping")
 STAGE_STEPS = ("stage", "steps")
 STAGE_T = ("stage", "t")
+STAGE_CHANGED = ("stage", "changed")
 TRUE_SUBTASK = ("truth", "subtask")
 TRUE_SUBTASK_LEN = ("truth", "subtask_len")
 TRUE_MEMORY = ("truth", "memory")

@@ -56,6 +56,20 @@ MAX_STAGES = keys.MAX_STAGES
 """Upper bound on the stage count of any task in the suite (padding length of stage tensors)."""
 
 
+def state_layout_spec():
+    """This layout as the core's :class:`~cogwam_rl.spec.StateLayoutSpec` (what policies are built on)."""
+    from cogwam_rl.spec import StateLayoutSpec
+
+    return StateLayoutSpec(
+        n_arms=len(ARMS),
+        proprio_per_arm=PROPRIO_PER_ARM,
+        n_slots=NUM_SLOTS,
+        slot_dim=SLOT_DIM,
+        n_types=len(OBJECT_TYPES),
+        n_colors=len(COLORS),
+    )
+
+
 def slot_vector(
     out: np.ndarray, obj_type: str, color: str | None, pos: np.ndarray, quat: np.ndarray, visible: bool
 ) -> None:

@@ -23,12 +23,13 @@ from torchrl.envs import EnvBase, ParallelEnv, SerialEnv, Transform, Transformed
 from cogwam_rl import keys
 from cogwam_rl.labels import memory_text
 from cogwam_rl.semantic_state import make_tensordict_primer
+from cogwam_rl.spec import PolicySpec
 from cogwam_rl.tokenizer import Tokenizer
 
 from . import make, suite_texts
 from .base import STATE_BOUND
 from .control import ACTION_DIM
-from .layout import STATE_DIM
+from .layout import STATE_DIM, state_layout_spec
 from .scene import CAMERAS
 
 
@@ -97,7 +98,7 @@ class CogWAMTorchEnv(EnvBase):
         obs[keys.STAGE_MASK] = Categorical(2, (s,), dtype=torch.bool)
         obs[keys.STAGE_DONE] = Categorical(2, (s,), dtype=torch.bool)
         obs[keys.STAGE_INDEX] = Unbounded((), dtype=torch.int64)
-        for key in (keys.STAGE_SUCCESS, keys.STAGE_UNSTABLE):
+        for key in (keys.STAGE_SUCCESS, keys.STAGE_UNSTABLE, keys.STAGE_CHANGED):
             obs[key] = Categorical(2, (), dtype=torch.bool)
         for key in (keys.STAGE_SSR, keys.STAGE_SCORE, keys.STAGE_SHAPING):
             obs[key] = Unbounded((), dtype=torch.float32)
@@ -121,12 +122,13 @@ class CogWAMTorchEnv(EnvBase):
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         seed, self._seed = self._seed, None  # seeded once, then the env's own RNG continues
         _, info = self.gym_env.reset(seed=seed)
-        out = self._observation(info, shaping=0.0, steps=0)
+        out = self._observation(info, shaping=0.0, steps=0, changed=False)
         out.update(self._done(False, False))
         return out
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         chunk = self._check_chunk(tensordict)
+        index_before = self.gym_env.tracker.index
         reward, shaping, steps = 0.0, 0.0, 0
         terminated = truncated = False
         info: dict = {}
@@ -137,7 +139,9 @@ class CogWAMTorchEnv(EnvBase):
             steps += 1
             if terminated or truncated:
                 break
-        out = self._observation(info, shaping=shaping, steps=steps)
+        out = self._observation(
+            info, shaping=shaping, steps=steps, changed=info["stage_index"] != index_before
+        )
         out.set(keys.REWARD, torch.tensor([reward], dtype=torch.float32))
         out.update(self._done(terminated, truncated))
         return out
@@ -160,7 +164,7 @@ class CogWAMTorchEnv(EnvBase):
             self._encoded[key] = (torch.as_tensor(ids, dtype=torch.int64), torch.tensor(n, dtype=torch.int64))
         return self._encoded[key]
 
-    def _observation(self, info: dict, shaping: float, steps: int) -> TensorDict:
+    def _observation(self, info: dict, shaping: float, steps: int, changed: bool) -> TensorDict:
         env, s = self.gym_env, keys.MAX_STAGES
         n = info["num_stages"]
         if n > s:
@@ -185,6 +189,7 @@ class CogWAMTorchEnv(EnvBase):
         out.set(keys.STAGE_INDEX, torch.tensor(info["stage_index"], dtype=torch.int64))
         out.set(keys.STAGE_SUCCESS, torch.tensor(info["success"]))
         out.set(keys.STAGE_UNSTABLE, torch.tensor(info["unstable"]))
+        out.set(keys.STAGE_CHANGED, torch.tensor(bool(changed)))
         out.set(keys.STAGE_SSR, torch.tensor(info["ssr"], dtype=torch.float32))
         out.set(keys.STAGE_SCORE, torch.tensor(info["score"], dtype=torch.float32))
         out.set(keys.STAGE_SHAPING, torch.tensor(shaping, dtype=torch.float32))
@@ -245,6 +250,7 @@ class CogWAMTorchRLEnv(TransformedEnv):
     reward; ``tokenizer`` is the tokenizer it encodes with."""
 
     tokenizer: Tokenizer
+    policy_spec: PolicySpec
 
 
 def make_torchrl_env(
@@ -296,4 +302,15 @@ def make_torchrl_env(
     env.append_transform(make_tensordict_primer(tokenizer, tuple(base.batch_size)))
     env.append_transform(StageProgressReward(regen_cost=regen_cost, dense_scale=dense_scale))
     env.tokenizer = tokenizer
+    pixels = "pixels" in make_kwargs.get("obs_mode", "state")
+    env.policy_spec = PolicySpec(
+        state=state_layout_spec(),
+        action_dim=ACTION_DIM,
+        horizon=horizon,
+        replan_interval=replan_interval,
+        cameras=CAMERAS if pixels else (),
+        image_size=int(make_kwargs.get("image_size", 64)),
+        vocab_size=len(tokenizer),
+        vocab_hash=tokenizer.hash,
+    )
     return env

@@ -1,0 +1,355 @@
+"""The CogWAM policy as a TorchRL module (paper Sec. 3, App. A).
+
+One call = one replanning step for a batch of envs:
+
+1. **decide** (every step): encode Z_t, run the planner over [Z_t | instruction | S_{t-} | decision slot]
+   and read the KEEP/UPDATE logits from the slot: one forward, no decoding.
+2. **gate**: a gate policy (``cogwam_rl.gates``) turns the logits (or a schedule, or the env's truth)
+   into UPDATE decisions; the first decision of an episode is a forced UPDATE.
+3. **generate** (UPDATE rows only): greedy decoding of ``Memory Add: ... Current Subtask: ...``, parsed
+   into the increment and the new subtask; ``S_t = (m_{t-} + increment, subtask)``. An unparsable output
+   keeps ``S_{t-}`` and counts a parse failure; a memory too long for its padded length drops its oldest
+   items and counts them. The context is re-encoded with ``S_t`` (reusing the [Z_t | instruction] cache).
+4. **act**: WORLD / ACTION queries over [Z_t | instruction | S_t | queries]; the action stream of the
+   world-action MoT generates the chunk by flow matching (Euler, 20 steps). The world stream is not
+   computed at inference.
+
+Keys read and written: ``cogwam_rl/keys.py``. On KEEP the policy writes no semantic state (the env's
+primer carries it); on UPDATE it writes ``("next", "semantic", ...)`` mixed per env with ``torch.where``;
+counters are written every step.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torch import nn
+
+from . import keys
+from .checkpoint import load_checkpoint, save_checkpoint
+from .encoders import VisualEncoder
+from .flow_matching import euler_sample
+from .gates import EventGate, Gate, GateInput, parse_gate
+from .labels import memory_text, parse_generation, parse_memory_text
+from .model_config import ModelConfig
+from .planner import Planner
+from .semantic_state import make_tensordict_primer, write_update
+from .spec import PolicySpec
+from .teacher import PixelTeacher, StateTeacher
+from .tokenizer import Tokenizer
+from .world_action import WorldActionMoT
+
+TIMING_DECIDE = ("timing", "decide_ms")
+TIMING_GENERATE = ("timing", "generate_ms")
+TIMING_ACT = ("timing", "act_ms")
+
+
+class CogWAMModel(nn.Module):
+    """The trainable components: visual encoder, planner, world-action MoT (and the frozen teacher)."""
+
+    def __init__(self, cfg: ModelConfig, spec: PolicySpec) -> None:
+        super().__init__()
+        self.cfg, self.policy_spec = cfg, spec
+        self.encoder = VisualEncoder(cfg, spec.state, spec.cameras, spec.image_size)
+        self.planner = Planner(cfg, spec.vocab_size)
+        self.mot = WorldActionMoT(cfg)
+        if spec.cameras:
+            self.teacher: nn.Module = PixelTeacher(spec.image_size, cfg.teacher_dim, cfg.image_patch)
+        else:
+            self.teacher = StateTeacher(spec.state, cfg.teacher_dim)
+
+    def num_parameters(self) -> dict[str, int]:
+        def count(m: nn.Module) -> int:
+            return sum(p.numel() for p in m.parameters())
+
+        out = {name: count(getattr(self, name)) for name in ("encoder", "planner", "mot", "teacher")}
+        out["trainable"] = sum(p.numel() for p in self.parameters() if p.requires_grad)
+        return out
+
+
+class CogWAMPolicy(TensorDictModuleBase):
+    """The policy module a ``Collector`` runs (see the module docs for the per-step stages).
+
+    Args:
+        model: the components.
+        tokenizer: the vocabulary of the planner (``policy.tokenizer``).
+        gate: a gate spec or :class:`~cogwam_rl.gates.Gate`.
+        seed: seed of the action-noise generator (same seed and inputs, same actions).
+    """
+
+    def __init__(
+        self, model: CogWAMModel, tokenizer: Tokenizer, gate: str | Gate = "event", seed: int = 0
+    ) -> None:
+        super().__init__()
+        self.model, self.tokenizer = model, tokenizer
+        self.cfg, self.policy_spec = model.cfg, model.policy_spec
+        self.set_gate(gate)
+        self.generator = torch.Generator().manual_seed(seed)
+        cams = [keys.image_key(c) for c in self.policy_spec.cameras]
+        self.in_keys = [keys.STATE, *cams, keys.INSTRUCTION, keys.INSTRUCTION_LEN_KEY]
+        if self.cfg.semantic:
+            self.in_keys += [*keys.SEM_STATE_KEYS, *keys.COUNTER_KEYS]
+        self.out_keys = [
+            keys.ACTION,
+            keys.GATE_DECISION,
+            keys.GATE_LOGITS,
+            keys.GATE_FEATURES,
+            TIMING_DECIDE,
+            TIMING_GENERATE,
+            TIMING_ACT,
+        ]
+        self._reset_ids = {
+            "memory": tokenizer.encode_padded(memory_text([]), keys.MEMORY_LEN),
+            "subtask": tokenizer.encode_padded("<start>", keys.SUBTASK_LEN),
+        }
+
+    # -- configuration -----------------------------------------------------------------------------
+    def set_gate(self, gate: str | Gate) -> None:
+        self.gate = parse_gate(gate)
+        if isinstance(self.gate, EventGate):
+            self.gate.default_threshold = self.cfg.decision_threshold
+
+    def make_tensordict_primer(self):
+        """The env-side primer of the semantic state (TorchRL's ``auto_register_policy_transforms``)."""
+        return make_tensordict_primer(self.tokenizer)
+
+    @property
+    def device(self) -> torch.device:
+        return next(self.model.parameters()).device
+
+    # -- one replanning step -----------------------------------------------------------------------
+    @torch.no_grad()
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        if td.batch_dims == 0:
+            flat = td.unsqueeze(0)
+            self._step(flat)
+            td.update(flat.squeeze(0))
+            return td
+        shape = td.batch_size
+        flat = td.reshape(-1)
+        self._step(flat)
+        td.update(flat.reshape(shape))
+        return td
+
+    def _images(self, td: TensorDictBase) -> dict[str, torch.Tensor] | None:
+        if not self.policy_spec.cameras:
+            return None
+        return {c: td.get(keys.image_key(c)).to(self.device) for c in self.policy_spec.cameras}
+
+    def _step(self, td: TensorDictBase) -> None:
+        dev, b = self.device, td.batch_size[0]
+        t0 = time.perf_counter()
+        state = td.get(keys.STATE).to(dev) if keys.STATE in td.keys(True, True) else None
+        z, z_mask = self.model.encoder(state, self._images(td))
+        planner = self.model.planner
+        ctx = planner.encode_context(
+            z, z_mask, td.get(keys.INSTRUCTION).to(dev), td.get(keys.INSTRUCTION_LEN_KEY).to(dev)
+        )
+        update = torch.zeros(b, dtype=torch.bool)
+        logits = torch.zeros(b, 2)
+        features = torch.zeros(b, self.cfg.d_model)
+        gen_ms = 0.0
+        if self.cfg.semantic:
+            sem = self._semantic(td, dev)
+            cache = planner.extend(ctx, *sem)
+            logits, features = planner.decide(cache)
+            n_dec = td.get(keys.N_DECISIONS)
+            changed = td.get(keys.STAGE_CHANGED, None)
+            update = self.gate(GateInput(n_decisions=n_dec, logits=logits.cpu(), stage_changed=changed)).cpu()
+            decide_ms = (time.perf_counter() - t0) * 1e3
+            t1 = time.perf_counter()
+            new_sem, n_tokens, n_trunc, n_fail = self._regenerate(td, cache, sem, update)
+            if update.any():
+                cache = planner.extend(ctx, *(x.to(dev) for x in new_sem))
+                write_update(td, update, *new_sem)
+            gen_ms = (time.perf_counter() - t1) * 1e3 if update.any() else 0.0
+            self._count(td, update, n_tokens, n_trunc, n_fail)
+        else:
+            cache = ctx
+            decide_ms = (time.perf_counter() - t0) * 1e3
+        t2 = time.perf_counter()
+        _, h_act = planner.queries(cache)
+        noise = torch.randn(b, self.cfg.horizon, self.cfg.action_dim, generator=self.generator).to(dev)
+
+        def velocity(x: torch.Tensor, tau: torch.Tensor) -> torch.Tensor:
+            return self.model.mot(z, h_act, x, tau, context_mask=z_mask)[1]
+
+        chunk = euler_sample(velocity, noise, steps=self.cfg.fm_inference_steps, shift=self.cfg.fm_shift)
+        act_ms = (time.perf_counter() - t2) * 1e3
+        td.set(keys.ACTION, chunk.clamp(-1.0, 1.0).float().cpu())
+        td.set(keys.GATE_DECISION, update.long())
+        td.set(keys.GATE_LOGITS, logits.float().cpu())
+        td.set(keys.GATE_FEATURES, features.float().cpu())
+        for key, ms in ((TIMING_DECIDE, decide_ms), (TIMING_GENERATE, gen_ms), (TIMING_ACT, act_ms)):
+            td.set(key, torch.full((b,), ms, dtype=torch.float32))
+
+    def _semantic(self, td: TensorDictBase, dev) -> tuple[torch.Tensor, ...]:
+        """``(memory, memory_len, subtask, subtask_len)``: the planner's and ``write_update``'s order."""
+        order = (keys.SEM_MEMORY, keys.SEM_MEMORY_LEN, keys.SEM_SUBTASK, keys.SEM_SUBTASK_LEN)
+        return tuple(td.get(k).to(dev) for k in order)
+
+    # -- regeneration ------------------------------------------------------------------------------
+    def _regenerate(self, td, cache, sem, update):
+        """New semantic state for the UPDATE rows: ``(memory, memory_len, subtask, subtask_len)`` (old
+        values on KEEP rows), tokens decoded, memory items dropped and parse failures per row."""
+        b = update.shape[0]
+        memory, memory_len, subtask, subtask_len = (x.clone().cpu() for x in sem)
+        n_tokens = torch.zeros(b, dtype=torch.int64)
+        n_trunc = torch.zeros(b, dtype=torch.int64)
+        n_fail = torch.zeros(b, dtype=torch.int64)
+        rows = torch.nonzero(update).squeeze(-1)
+        if len(rows) == 0:
+            return (memory, memory_len, subtask, subtask_len), n_tokens, n_trunc, n_fail
+        if self.gate.writes_truth:  # oracle_state: the env's true state, no generation
+            memory[rows] = td.get(keys.TRUE_MEMORY)[rows]
+            memory_len[rows] = td.get(keys.TRUE_MEMORY_LEN)[rows]
+            subtask[rows] = td.get(keys.TRUE_SUBTASK)[rows]
+            subtask_len[rows] = td.get(keys.TRUE_SUBTASK_LEN)[rows]
+            return (memory, memory_len, subtask, subtask_len), n_tokens, n_trunc, n_fail
+        ids, lengths = self.model.planner.generate(cache, rows=update.to(cache_device(cache)))
+        ids, lengths = ids.cpu(), lengths.cpu()
+        for j, row in enumerate(rows.tolist()):
+            n_tokens[row] = lengths[j]
+            text = self.tokenizer.decode(ids[j].tolist())
+            parsed = parse_generation(text)
+            if parsed is None:
+                n_fail[row] = 1
+                continue
+            increment, new_subtask = parsed
+            try:
+                prev = parse_memory_text(self.tokenizer.decode(memory[row, : memory_len[row]].tolist()))
+                items, dropped = prev + increment, 0
+                while True:
+                    enc = self.tokenizer.encode(memory_text(items))
+                    if len(enc) <= keys.MEMORY_LEN or not items:
+                        break
+                    items, dropped = items[1:], dropped + 1  # drop the oldest item
+                m_ids, m_len = self.tokenizer.encode_padded(memory_text(items), keys.MEMORY_LEN)
+                s_ids, s_len = self.tokenizer.encode_padded(new_subtask, keys.SUBTASK_LEN)
+            except ValueError:  # an item or subtask the vocabulary or the padded length cannot hold
+                n_fail[row] = 1
+                continue
+            memory[row], memory_len[row] = torch.as_tensor(m_ids), m_len
+            subtask[row], subtask_len[row] = torch.as_tensor(s_ids), s_len
+            n_trunc[row] = dropped
+        return (memory, memory_len, subtask, subtask_len), n_tokens, n_trunc, n_fail
+
+    def _count(self, td, update, n_tokens, n_trunc, n_fail) -> None:
+        generated = update & ~torch.tensor(self.gate.writes_truth)
+        increments = {
+            keys.N_DECISIONS: torch.ones_like(n_tokens),
+            keys.N_CALLS: 1 + generated.long(),  # one decision forward, plus a generation on UPDATE
+            keys.N_REGEN: update.long(),
+            keys.N_TOKENS: n_tokens,
+            keys.N_TRUNCATED: n_trunc,
+            keys.N_PARSE_FAIL: n_fail,
+        }
+        for key, inc in increments.items():
+            td.set(("next", *key), td.get(key) + inc)
+
+
+def cache_device(cache) -> torch.device:
+    for name in ("mask", "valid", "key_mask"):
+        value = getattr(cache, name, None)
+        if isinstance(value, torch.Tensor):
+            return value.device
+    return torch.device("cpu")
+
+
+def load_model_config(name: str, **overrides) -> ModelConfig:
+    """``configs/model/<name>.yaml`` as a :class:`ModelConfig`, with keyword overrides."""
+    from omegaconf import OmegaConf
+
+    from .config import ConfigError, config_dir, field_names
+
+    path = config_dir() / "model" / f"{name}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in (config_dir() / "model").glob("*.yaml"))
+        raise ConfigError(f"unknown model {name!r}; known: {', '.join(known)}")
+    cfg = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(ModelConfig), OmegaConf.load(path)))
+    bad = sorted(set(overrides) - set(field_names(ModelConfig)))
+    if bad:
+        raise ConfigError(f"unknown model option(s) {bad}; valid: {', '.join(field_names(ModelConfig))}")
+    return replace(cfg, **overrides)
+
+
+def spec_from_env(env) -> PolicySpec:
+    """The spec bundle of a TorchRL env of ``make_torchrl_env`` (its ``policy_spec``, else its specs)."""
+    spec = getattr(env, "policy_spec", None)
+    if spec is None:
+        action = env.full_action_spec[keys.ACTION]
+        obs = env.observation_spec
+        cams = tuple(k[-1] for k in obs.keys(True, True) if isinstance(k, tuple) and k[:2] == keys.IMAGE)
+        size = obs[keys.image_key(cams[0])].shape[-1] if cams else 64
+        spec = PolicySpec(
+            action_dim=action.shape[-1], horizon=action.shape[-2], cameras=cams, image_size=size
+        )
+    tok = env.tokenizer
+    return replace(spec, vocab_size=len(tok), vocab_hash=tok.hash)
+
+
+def make_policy(
+    env,
+    model: str | ModelConfig = "tiny",
+    gate: str | Gate = "event",
+    *,
+    seed: int = 0,
+    device: str | torch.device = "cpu",
+    **overrides,
+) -> CogWAMPolicy:
+    """A fresh CogWAM policy for a TorchRL env of ``make_torchrl_env`` (reads its specs and tokenizer).
+
+    Args:
+        env: the env (``env.tokenizer`` and ``env.policy_spec`` are read).
+        model: ``"tiny"``, ``"small"``, ``"base"`` or a :class:`ModelConfig`.
+        gate: a gate spec (``cogwam_rl.gates``).
+        seed: parameter-initialisation and action-noise seed.
+        device: where the model lives.
+        **overrides: :class:`ModelConfig` fields (``semantic=False``, ``world=False``, ...).
+    """
+    spec = spec_from_env(env)
+    cfg = model if isinstance(model, ModelConfig) else load_model_config(model, **overrides)
+    if isinstance(model, ModelConfig) and overrides:
+        cfg = replace(cfg, **overrides)
+    cfg = replace(cfg, horizon=spec.horizon, action_dim=spec.action_dim)
+    torch.manual_seed(seed)
+    net = CogWAMModel(cfg, spec).to(device)
+    net.eval()
+    return CogWAMPolicy(net, env.tokenizer, gate=gate, seed=seed)
+
+
+def save_policy(policy: CogWAMPolicy, path, *, extra: dict | None = None):
+    """Writes ``policy`` as a checkpoint folder (``cogwam_rl.checkpoint``)."""
+    return save_checkpoint(
+        path,
+        policy.model.state_dict(),
+        policy.cfg,
+        policy.policy_spec,
+        policy.tokenizer,
+        gate=policy.gate.spec,
+        extra=extra,
+    )
+
+
+def load_policy(
+    path, gate: str | Gate | None = None, *, device: str | torch.device = "cpu", seed: int = 0
+) -> CogWAMPolicy:
+    """Rebuilds a policy from a checkpoint folder or run folder, without an env.
+
+    Args:
+        path: checkpoint folder, or a run folder holding ``checkpoint/``.
+        gate: gate spec; default: the one saved with the checkpoint.
+    """
+    state, cfg, spec, tokenizer, meta = load_checkpoint(path)
+    net = CogWAMModel(cfg, spec)
+    missing, unexpected = net.load_state_dict(state, strict=False)
+    if missing or unexpected:
+        raise ValueError(
+            f"checkpoint {path} does not fit its model: missing {missing}, unexpected {unexpected}"
+        )
+    net.to(device).eval()
+    return CogWAMPolicy(net, tokenizer, gate=gate or meta["gate"], seed=seed)

@@ -1,0 +1,157 @@
+"""Tests of the observation encoders (cogwam_rl.encoders): shapes, masks, validation, gradients."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from cogwam_rl.encoders import ImageEncoder, StateEncoder, VisualEncoder, split_state, to_unit_float
+from cogwam_rl.model_config import ModelConfig
+from cogwam_rl.spec import StateLayoutSpec
+
+LAYOUT = StateLayoutSpec()
+CFG = ModelConfig(d_model=32, image_patch=8)
+SIZE = 32  # image side: 4 x 4 = 16 patch tokens per camera
+P = (SIZE // CFG.image_patch) ** 2
+
+
+def make_state(used: list[int]) -> torch.Tensor:
+    """``[B, state_dim]`` random state; row b uses the first ``used[b]`` slots (one-hot type, mask 1)."""
+    b, lay = len(used), LAYOUT
+    state = torch.randn(b, lay.state_dim)
+    slots = state[:, lay.n_arms * lay.proprio_per_arm :].view(b, lay.n_slots, lay.slot_dim)
+    slots[..., : lay.n_types] = 0.0
+    slots[..., -1] = 0.0
+    for i, n in enumerate(used):
+        slots[i, :n, -1] = 1.0
+        slots[i, torch.arange(n), torch.arange(n) % lay.n_types] = 1.0
+    return state
+
+
+def test_layout_numbers():
+    assert LAYOUT.n_entities == 14 and LAYOUT.state_dim == 304
+
+
+def test_state_encoder_shapes_and_mask():
+    enc = StateEncoder(CFG, LAYOUT)
+    state = make_state([0, 3, 12])
+    tokens, mask = enc(state)
+    assert tokens.shape == (3, 14, CFG.d_model) and mask.shape == (3, 14) and mask.dtype == torch.bool
+    assert mask[:, :2].all()  # arm tokens are always valid
+    assert mask[:, 2:].sum(1).tolist() == [0, 3, 12]  # unused slots are masked out
+    assert mask[1, 2:5].all() and not mask[1, 5:].any()
+    assert (tokens[~mask] == 0).all() and (tokens[mask].abs().sum(-1) > 0).all()
+    assert enc.num_parameters() == sum(p.numel() for p in enc.parameters()) > 0
+
+
+def test_split_state_matches_layout():
+    state = make_state([2])
+    arms, slots, mask = split_state(state, LAYOUT)
+    assert arms.shape == (1, 2, 14) and slots.shape == (1, 12, 23)
+    assert torch.equal(arms[0, 1], state[0, 14:28]) and torch.equal(slots[0, 0], state[0, 28:51])
+    assert mask[0].tolist() == [True] * 4 + [False] * 10
+
+
+def test_slot_tokens_follow_their_objects():
+    # No per-slot-index embedding: swapping two used slots swaps their tokens.
+    enc = StateEncoder(CFG, LAYOUT)
+    state = make_state([3])
+    swapped = state.clone()
+    base = LAYOUT.n_arms * LAYOUT.proprio_per_arm
+    a, b = slice(base, base + LAYOUT.slot_dim), slice(base + LAYOUT.slot_dim, base + 2 * LAYOUT.slot_dim)
+    swapped[:, a], swapped[:, b] = state[:, b], state[:, a]
+    t0, _ = enc(state)
+    t1, _ = enc(swapped)
+    torch.testing.assert_close(t1[:, [3, 2, 4]], t0[:, 2:5])
+    assert not torch.allclose(t0[:, 0], t0[:, 1])  # the arm embedding tells the arms apart
+
+
+def test_state_normalization():
+    enc = StateEncoder(CFG, LAYOUT)
+    state = make_state([2, 5])
+    before, mask = enc(state)
+    mean, std = state.mean(0), state.std(0)
+    enc.set_normalization(mean, std)
+    after, mask2 = enc(state)
+    assert torch.equal(mask, mask2)  # the mask is read from the raw state, not the normalised one
+    assert not torch.allclose(before, after)
+    torch.testing.assert_close(enc.state_std, std.clamp_min(1e-6))
+    with pytest.raises(ValueError, match="mean"):
+        enc.set_normalization(mean[:-1], std)
+
+
+def test_wrong_state_dim_is_named():
+    enc = VisualEncoder(CFG, LAYOUT)
+    with pytest.raises(ValueError, match="state_dim=304"):
+        enc(torch.zeros(2, 303), None)
+    with pytest.raises(ValueError, match="state_dim"):
+        StateEncoder(CFG, LAYOUT)(torch.zeros(304))
+
+
+def test_image_encoder_shapes_and_embeddings():
+    enc = ImageEncoder(CFG, SIZE, n_cameras=2)
+    img = torch.randint(0, 256, (2, 1, 3, SIZE, SIZE), dtype=torch.uint8).expand(2, 2, 3, SIZE, SIZE)
+    tokens = enc(img)
+    assert tokens.shape == (2, 2 * P, CFG.d_model) and enc.tokens_per_camera == P
+    # Same picture in both cameras: the camera embedding still tells the views apart.
+    assert not torch.allclose(tokens[:, :P], tokens[:, P:])
+    with pytest.raises(ValueError, match="shape"):
+        enc(torch.zeros(2, 3, 3, SIZE, SIZE))
+    with pytest.raises(ValueError, match="multiple"):
+        ImageEncoder(CFG, 30, 1)
+
+
+def test_uint8_and_float_images_give_the_same_tokens():
+    enc = ImageEncoder(CFG, SIZE, n_cameras=1)
+    img = torch.randint(0, 256, (3, 1, 3, SIZE, SIZE), dtype=torch.uint8)
+    torch.testing.assert_close(enc(img), enc(img.float() / 255.0))
+    assert not torch.allclose(enc(img), enc(img.float()))  # float input is NOT rescaled again
+    assert to_unit_float(img).max() <= 1.0
+
+
+def _images(b: int, cams=("front", "wrist")) -> dict[str, torch.Tensor]:
+    return {c: torch.randint(0, 256, (b, 3, SIZE, SIZE), dtype=torch.uint8) for c in cams}
+
+
+def test_visual_encoder_combines_both():
+    enc = VisualEncoder(CFG, LAYOUT, cameras=("front", "wrist"), image_size=SIZE)
+    state, images = make_state([1, 4]), _images(2)
+    tokens, mask = enc(state, {**images, "extra": torch.zeros(2, 3, 8, 8)})  # extra views are ignored
+    nz = 14 + 2 * P
+    assert tokens.shape == (2, nz, CFG.d_model) and mask.shape == (2, nz) and enc.num_tokens() == nz
+    assert mask[:, 14:].all() and mask[:, :14].sum(1).tolist() == [3, 6]
+    state_tok, state_mask = enc(state, None)
+    torch.testing.assert_close(state_tok, tokens[:, :14])
+    assert torch.equal(state_mask, mask[:, :14])
+    img_tok, img_mask = enc(None, images)
+    assert img_tok.shape == (2, 2 * P, CFG.d_model) and img_mask.all()
+    assert enc.num_tokens(state=False) == 2 * P and enc.num_tokens(images=False) == 14
+
+
+def test_visual_encoder_errors_name_the_problem():
+    enc = VisualEncoder(CFG, LAYOUT, cameras=("front", "wrist"), image_size=SIZE)
+    state = make_state([1, 1])
+    with pytest.raises(ValueError, match="both are None"):
+        enc(None, None)
+    with pytest.raises(ValueError, match="wrist"):
+        enc(state, _images(2, cams=("front",)))
+    bad = _images(2)
+    bad["front"] = torch.zeros(2, 3, SIZE, SIZE + 8)
+    with pytest.raises(ValueError, match="'front'"):
+        enc(state, bad)
+    with pytest.raises(ValueError, match="batch size"):
+        enc(make_state([1]), _images(2))
+    with pytest.raises(ValueError, match="no cameras"):
+        VisualEncoder(CFG, LAYOUT)(state, _images(2))
+
+
+def test_gradients_reach_every_encoder_parameter():
+    enc = VisualEncoder(CFG, LAYOUT, cameras=("front",), image_size=SIZE)
+    tokens, mask = enc(make_state([12, 5]), _images(2, cams=("front",)))
+    weights = torch.randn_like(tokens)
+    (tokens * weights * mask.unsqueeze(-1)).sum().backward()
+    names = {n for n, _ in enc.named_parameters()}
+    assert {"state_encoder.type_embed", "image_encoder.camera_embed", "image_encoder.row_embed"} <= names
+    for name, p in enc.named_parameters():
+        assert p.grad is not None and p.grad.abs().sum() > 0, name
+    assert enc.num_parameters() == enc.state_encoder.num_parameters() + enc.image_encoder.num_parameters()

@@ -1,0 +1,226 @@
+"""The assembled CogWAM policy on the real envs at tiny size: KEEP/UPDATE semantics, parsing, overflow,
+determinism, and every gate inside TorchRL collectors."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from torchrl.collectors import Collector
+
+import cogwam_rl.envs as E
+from cogwam_rl import keys
+from cogwam_rl.envs.torchrl_env import make_torchrl_env
+from cogwam_rl.labels import generation_target, memory_text
+from cogwam_rl.policy import load_policy, make_policy, save_policy
+from cogwam_rl.semantic_state import decode_state
+
+GATES = ["sync", "async:3", "event", "oracle", "oracle_state", "never"]
+
+
+@pytest.fixture(scope="module")
+def env():
+    return make_torchrl_env("sequence_press")
+
+
+def _fake_generation(policy, texts_by_row):
+    """Replace the planner's decoding by fixed texts (an untrained model generates noise)."""
+    tok = policy.tokenizer
+
+    def generate(cache, rows=None, max_new_tokens=None):
+        idx = (
+            torch.nonzero(rows).squeeze(-1).tolist()
+            if rows is not None and rows.dtype == torch.bool
+            else rows
+        )
+        enc = [tok.encode(texts_by_row[i]) + [tok.eos_id] for i in idx]
+        width = max(len(e) for e in enc)
+        ids = torch.full((len(enc), width), tok.pad_id)
+        for j, e in enumerate(enc):
+            ids[j, : len(e) - 1] = torch.tensor(e[:-1])
+        return ids, torch.tensor([len(e) for e in enc])
+
+    policy.model.planner.generate = generate
+
+
+def _tick(env, policy, td):
+    td = policy(td)
+    return td, env.step(td)
+
+
+def test_keep_decodes_nothing_and_leaves_the_state(env):
+    policy = make_policy(env, "tiny", gate="never")
+    td = env.reset()
+    before = {k: td.get(k).clone() for k in keys.SEM_STATE_KEYS}
+    td, out = _tick(env, policy, td)
+    assert td[keys.GATE_DECISION].item() == keys.KEEP
+    assert ("next", *keys.SEM_MEMORY) not in td.keys(True, True) or torch.equal(
+        out["next", *keys.SEM_MEMORY], before[keys.SEM_MEMORY]
+    )
+    for k in keys.SEM_STATE_KEYS:
+        assert torch.equal(out["next", *k], before[k])
+    assert out["next", *keys.N_TOKENS].item() == 0 and out["next", *keys.N_REGEN].item() == 0
+    assert out["next", *keys.N_DECISIONS].item() == 1 and out["next", *keys.N_CALLS].item() == 1
+    assert td[("timing", "generate_ms")].item() == 0.0
+
+
+def test_update_appends_exactly_the_parsed_increment(env):
+    policy = make_policy(env, "tiny", gate="sync")
+    text = generation_target(["observe the order: red, blue, green"], "left arm: press the red button")
+    _fake_generation(policy, {0: text})
+    td = env.reset()
+    td, out = _tick(env, policy, td)
+    ((memory, subtask),) = decode_state(out["next"], policy.tokenizer)
+    assert memory == "observe the order: red, blue, green." and subtask == "left arm: press the red button"
+    assert out["next", *keys.N_REGEN].item() == 1 and out["next", *keys.N_CALLS].item() == 2
+    assert out["next", *keys.N_TOKENS].item() == len(policy.tokenizer.encode(text)) + 1
+    # the next UPDATE appends to what is there
+    text2 = generation_target(["left arm: press the red button"], "right arm: press the blue button")
+    _fake_generation(policy, {0: text2})
+    td2, out2 = _tick(env, policy, out["next"].clone())
+    ((memory2, subtask2),) = decode_state(out2["next"], policy.tokenizer)
+    assert memory2 == "observe the order: red, blue, green. left arm: press the red button."
+    assert subtask2 == "right arm: press the blue button"
+
+
+def test_parse_failure_keeps_the_state_and_counts(env):
+    policy = make_policy(env, "tiny", gate="sync")
+    _fake_generation(policy, {0: "press the red button"})  # no markers
+    td = env.reset()
+    before = td.get(keys.SEM_MEMORY).clone()
+    td, out = _tick(env, policy, td)
+    assert torch.equal(out["next", *keys.SEM_MEMORY], before)
+    assert out["next", *keys.N_PARSE_FAIL].item() == 1 and out["next", *keys.N_REGEN].item() == 1
+
+
+def test_memory_overflow_drops_the_oldest_items(env):
+    policy = make_policy(env, "tiny", gate="sync")
+    tok = policy.tokenizer
+    item = "observe the order: red, blue, yellow, green"  # 11 tokens + "." each
+    items = [item] * 7
+    m_ids, m_len = tok.encode_padded(memory_text(items), keys.MEMORY_LEN)
+    td = env.reset()
+    td.set(keys.SEM_MEMORY, torch.as_tensor(m_ids))
+    td.set(keys.SEM_MEMORY_LEN, torch.tensor(m_len))
+    td.set(keys.N_DECISIONS, torch.tensor(3))
+    _fake_generation(policy, {0: generation_target([item, item], "left arm: press the red button")})
+    td, out = _tick(env, policy, td)
+    ((memory, _),) = decode_state(out["next"], tok)
+    kept = memory.count("observe the order")
+    assert len(tok.encode(memory)) <= keys.MEMORY_LEN and kept == 8  # 9 items do not fit: one dropped
+    assert out["next", *keys.N_TRUNCATED].item() == 1
+
+
+def test_same_seed_same_actions(env):
+    a = make_policy(env, "tiny", gate="async:2", seed=3)
+    b = make_policy(env, "tiny", gate="async:2", seed=3)
+    td = env.reset()
+    out_a, out_b = a(td.clone()), b(td.clone())
+    assert torch.equal(out_a[keys.ACTION], out_b[keys.ACTION])
+    assert out_a[keys.ACTION].shape == (25, 12) and out_a[keys.ACTION].abs().max() <= 1
+
+
+def test_checkpoint_round_trip(env, tmp_path):
+    policy = make_policy(env, "tiny", gate="async:3", seed=1)
+    save_policy(policy, tmp_path / "ckpt")
+    again = load_policy(tmp_path / "ckpt", seed=1)
+    assert again.gate.spec == "async:3" and again.tokenizer == policy.tokenizer
+    td = env.reset()
+    assert torch.equal(policy(td.clone())[keys.ACTION], again(td.clone())[keys.ACTION])
+    assert not any(p.name.endswith((".pt", ".pkl")) for p in (tmp_path / "ckpt").iterdir())
+
+
+def test_tiny_is_under_a_million_parameters(env):
+    counts = make_policy(env, "tiny").model.num_parameters()
+    assert counts["trainable"] < 1_000_000 and counts["planner"] > 0 and counts["mot"] > 0
+
+
+def test_ablation_without_semantic_state_keeps_counters_at_zero(env):
+    policy = make_policy(env, "tiny", gate="sync", semantic=False)
+    td, out = _tick(env, policy, env.reset())
+    assert td[keys.GATE_DECISION].item() == keys.KEEP and out["next", *keys.N_CALLS].item() == 0
+
+
+@pytest.mark.parametrize("task", E.list_tasks())
+@pytest.mark.parametrize("gate", GATES)
+def test_every_gate_in_a_collector_over_serial_env(task, gate):
+    env = make_torchrl_env(task, num_envs=2, max_episode_steps=40)
+    policy = make_policy(env, "tiny", gate=gate)
+    collector = Collector(
+        env, policy, frames_per_batch=2 * 5, total_frames=2 * 5, auto_register_policy_transforms=True
+    )
+    try:
+        data = next(iter(collector))
+    finally:
+        collector.shutdown()
+    assert data[keys.ACTION].shape == (2, 5, 25, 12)
+    n_regen = data["next", *keys.N_REGEN]
+    if gate == "never":
+        assert (n_regen == 0).all()
+    else:
+        assert (data[keys.GATE_DECISION][data[keys.N_DECISIONS] == 0] == 1).all()
+    if gate == "sync":
+        assert (data[keys.GATE_DECISION] == 1).all()
+
+
+def test_policy_in_a_collector_over_parallel_env():
+    env = make_torchrl_env("handover", num_envs=2, parallel=True, max_episode_steps=30)
+    policy = make_policy(env, "tiny", gate="event")
+    collector = Collector(
+        env, policy, frames_per_batch=2 * 4, total_frames=2 * 4, auto_register_policy_transforms=True
+    )
+    try:
+        data = next(iter(collector))
+    finally:
+        collector.shutdown()
+    assert data[keys.ACTION].shape == (2, 4, 25, 12)
+    assert ((data[keys.N_DECISIONS] == 0) | (data[keys.N_DECISIONS] > 0)).all()
+
+
+def test_policy_with_pixels():
+    env = make_torchrl_env("handover", num_envs=2, obs_mode="state+pixels", image_size=32)
+    policy = make_policy(env, "tiny", gate="async:2")
+    collector = Collector(
+        env, policy, frames_per_batch=2 * 3, total_frames=2 * 3, auto_register_policy_transforms=True
+    )
+    try:
+        data = next(iter(collector))
+    finally:
+        collector.shutdown()
+    assert data[keys.image_key("head")].shape == (2, 3, 3, 32, 32)
+    assert policy.model.encoder is not None and data[keys.ACTION].shape == (2, 3, 25, 12)
+
+
+def test_world_loss_reaches_world_queries_but_not_action_queries(env):
+    """Paper Sec. 5.1.1 (query ordering): WORLD queries precede ACTION queries in the causal order, so the
+    world loss cannot shape the ACTION queries."""
+    from cogwam_rl.flow_matching import interpolate, sample_train_tau, velocity_target
+
+    policy = make_policy(env, "tiny", gate="sync")
+    model = policy.model
+    model.train()
+    td = env.reset().unsqueeze(0)
+    z, z_mask = model.encoder(td[keys.STATE], None)
+    ctx = model.planner.encode_context(z, z_mask, td[keys.INSTRUCTION], td[keys.INSTRUCTION_LEN_KEY])
+    cache = model.planner.extend(
+        ctx, td[keys.SEM_MEMORY], td[keys.SEM_MEMORY_LEN], td[keys.SEM_SUBTASK], td[keys.SEM_SUBTASK_LEN]
+    )
+    h_world, h_act = model.planner.queries(cache)
+    target = model.teacher(td[keys.STATE])
+    eps = torch.randn_like(target)
+    tau = sample_train_tau(1)
+    actions = torch.zeros(1, 25, 12)
+    world_v, _ = model.mot(
+        z,
+        h_act,
+        actions,
+        tau,
+        world_cond=h_world,
+        world_tokens=interpolate(target, eps, tau),
+        tau_w=tau,
+        context_mask=z_mask,
+    )
+    loss = (world_v - velocity_target(target, eps)).pow(2).mean()
+    loss.backward()
+    assert model.planner.action_queries.grad is None or not model.planner.action_queries.grad.any()
+    assert model.planner.world_queries.grad is not None and model.planner.world_queries.grad.abs().sum() > 0
+    assert all(p.grad is None for p in model.teacher.parameters())  # frozen teacher
