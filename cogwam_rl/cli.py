@@ -56,6 +56,17 @@ def _bench_policy(overrides: list[str], _: bool) -> None:
         print(f"\nwritten: {cfg.out}")
 
 
+def _teacher(overrides: list[str], progress: bool) -> None:
+    from cogwam_rl.algos.teacher import TeacherConfig, train_teacher
+
+    cfg = compose("teacher", overrides, TeacherConfig)
+    summary = train_teacher(cfg, progress=progress)
+    print(
+        f"teacher: {summary['frames']} frames, reconstruction loss {summary['first_loss']:.4f} -> "
+        f"{summary['last_loss']:.4f}; written: {cfg.out}"
+    )
+
+
 def _experts(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.envs.expert_eval import ExpertCheckConfig, check_experts, format_table
 
@@ -91,6 +102,7 @@ COMMANDS: dict[str, Command] = {
     "bench policy": Command(
         "bench_policy", "per-gate decide / generate / act cost of the policy", _bench_policy
     ),
+    "teacher": Command("teacher", "pretrain the frozen pixel teacher on rendered frames", _teacher),
     "experts": Command("experts", "expert success from reset and perturbed states; random policy", _experts),
     "demos": Command("demos", "scripted-expert demonstrations with semantic labels (TED layout)", _demos),
     "quickstart": Command("quickstart", "the main job (make quickstart)", _quickstart),
@@ -171,6 +183,7 @@ def main(argv: list[str] | None = None) -> int:
 def _schemas() -> dict[str, type]:
     from cogwam_rl.algos.bench_policy import BenchPolicyConfig
     from cogwam_rl.algos.quickstart import QuickstartConfig
+    from cogwam_rl.algos.teacher import TeacherConfig
     from cogwam_rl.envs.bench import BenchEnvConfig
     from cogwam_rl.envs.catalog import EnvsConfig
     from cogwam_rl.envs.demos import DemosConfig
@@ -185,6 +198,7 @@ def _schemas() -> dict[str, type]:
         "quickstart": QuickstartConfig,
         "demos": DemosConfig,
         "bench_policy": BenchPolicyConfig,
+        "teacher": TeacherConfig,
     }
 
 

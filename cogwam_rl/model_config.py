@@ -28,6 +28,9 @@ class ModelConfig:
     semantic / world / shared_query: ablation switches.
     decision_threshold: UPDATE when sigmoid-like P(UPDATE) >= threshold (the ``event`` gate).
     dropout: dropout everywhere (0 at these sizes).
+    teacher_path: pixel observations only: a frozen teacher from ``cogwam-rl teacher`` (``.safetensors``);
+        empty = a fixed random encoder, the documented fallback. State observations always use the
+        fixed projection of the future state.
     """
 
     name: str = "tiny"
@@ -54,3 +57,4 @@ class ModelConfig:
     shared_query: bool = False
     decision_threshold: float = 0.5
     dropout: float = 0.0
+    teacher_path: str = ""

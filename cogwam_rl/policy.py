@@ -39,7 +39,7 @@ from .model_config import ModelConfig
 from .planner import Planner
 from .semantic_state import make_tensordict_primer, write_update
 from .spec import PolicySpec
-from .teacher import PixelTeacher, StateTeacher
+from .teacher import RandomTeacher, StateTeacher, load_teacher
 from .tokenizer import Tokenizer
 from .world_action import WorldActionMoT
 
@@ -51,16 +51,20 @@ TIMING_ACT = ("timing", "act_ms")
 class CogWAMModel(nn.Module):
     """The trainable components: visual encoder, planner, world-action MoT (and the frozen teacher)."""
 
-    def __init__(self, cfg: ModelConfig, spec: PolicySpec) -> None:
+    def __init__(self, cfg: ModelConfig, spec: PolicySpec, *, load_teacher_file: bool = True) -> None:
         super().__init__()
         self.cfg, self.policy_spec = cfg, spec
         self.encoder = VisualEncoder(cfg, spec.state, spec.cameras, spec.image_size)
         self.planner = Planner(cfg, spec.vocab_size)
         self.mot = WorldActionMoT(cfg)
-        if spec.cameras:
-            self.teacher: nn.Module = PixelTeacher(spec.image_size, cfg.teacher_dim, cfg.image_patch)
+        # the frozen world target (paper: a frozen DINOv3): fixed projection for states, a pretrained
+        # conv encoder for pixels (its weights travel in the checkpoint's state dict)
+        if not spec.cameras:
+            self.teacher: nn.Module = StateTeacher(spec.state, cfg.teacher_dim)
+        elif cfg.teacher_path and load_teacher_file:
+            self.teacher = load_teacher(cfg.teacher_path)
         else:
-            self.teacher = StateTeacher(spec.state, cfg.teacher_dim)
+            self.teacher = RandomTeacher(spec.image_size, cfg.teacher_dim, cfg.image_patch)
 
     def num_parameters(self) -> dict[str, int]:
         def count(m: nn.Module) -> int:
@@ -345,7 +349,7 @@ def load_policy(
         gate: gate spec; default: the one saved with the checkpoint.
     """
     state, cfg, spec, tokenizer, meta = load_checkpoint(path)
-    net = CogWAMModel(cfg, spec)
+    net = CogWAMModel(cfg, spec, load_teacher_file=False)  # the teacher's weights are in the state dict
     missing, unexpected = net.load_state_dict(state, strict=False)
     if missing or unexpected:
         raise ValueError(

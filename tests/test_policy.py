@@ -224,3 +224,23 @@ def test_world_loss_reaches_world_queries_but_not_action_queries(env):
     assert model.planner.action_queries.grad is None or not model.planner.action_queries.grad.any()
     assert model.planner.world_queries.grad is not None and model.planner.world_queries.grad.abs().sum() > 0
     assert all(p.grad is None for p in model.teacher.parameters())  # frozen teacher
+
+
+def test_teacher_command_and_pixel_policy_with_a_trained_teacher(tmp_path):
+    from cogwam_rl.algos.teacher import TeacherConfig, train_teacher
+    from cogwam_rl.teacher import is_frozen
+
+    out = tmp_path / "teacher.safetensors"
+    summary = train_teacher(
+        TeacherConfig(tasks=["handover"], episodes=1, every=20, image_size=32, steps=5, out=str(out)),
+        progress=False,
+    )
+    assert summary["frames"] > 0 and out.exists() and out.with_suffix(".json").exists()
+    env = make_torchrl_env("handover", obs_mode="state+pixels", image_size=32)
+    policy = make_policy(env, "tiny", teacher_path=str(out))
+    assert is_frozen(policy.model.teacher)
+    policy.model.train()
+    assert not policy.model.teacher.training
+    td = env.reset()
+    target = policy.model.teacher(td[keys.image_key("head")].unsqueeze(0))
+    assert target.shape == (1, 16, 16) and not target.requires_grad
