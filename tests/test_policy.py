@@ -244,3 +244,21 @@ def test_teacher_command_and_pixel_policy_with_a_trained_teacher(tmp_path):
     td = env.reset()
     target = policy.model.teacher(td[keys.image_key("head")].unsqueeze(0))
     assert target.shape == (1, 16, 16) and not target.requires_grad
+
+
+@pytest.mark.parametrize("overrides", [{"world": False}, {"shared_query": True}])
+def test_ablations_build_and_act(env, overrides):
+    policy = make_policy(env, "tiny", gate="async:2", **overrides)
+    td, out = _tick(env, policy, env.reset())
+    assert td[keys.ACTION].shape == (25, 12) and out["next", *keys.N_DECISIONS].item() == 1
+    if overrides.get("world") is False:
+        assert policy.model.mot.num_parameters()["world"] == 0
+
+
+def test_unknown_model_option_is_named(env):
+    from cogwam_rl.config import ConfigError
+
+    with pytest.raises(ConfigError, match="wordl"):
+        make_policy(env, "tiny", wordl=False)
+    with pytest.raises(ConfigError, match="known: base, small, tiny"):
+        make_policy(env, "huge")
