@@ -42,6 +42,18 @@ def _fake_generation(policy, texts_by_row):
     policy.model.planner.generate = generate
 
 
+def _collect(env, policy, steps: int):
+    """One batch of ``steps`` replanning steps per env from a TorchRL Collector."""
+    frames = env.batch_size.numel() * steps
+    collector = Collector(
+        env, policy, frames_per_batch=frames, total_frames=frames, auto_register_policy_transforms=True
+    )
+    try:
+        return next(iter(collector))
+    finally:
+        collector.shutdown()
+
+
 def _tick(env, policy, td):
     td = policy(td)
     return td, env.step(td)
@@ -145,13 +157,7 @@ def test_ablation_without_semantic_state_keeps_counters_at_zero(env):
 def test_every_gate_in_a_collector_over_serial_env(task, gate):
     env = make_torchrl_env(task, num_envs=2, max_episode_steps=40)
     policy = make_policy(env, "tiny", gate=gate)
-    collector = Collector(
-        env, policy, frames_per_batch=2 * 5, total_frames=2 * 5, auto_register_policy_transforms=True
-    )
-    try:
-        data = next(iter(collector))
-    finally:
-        collector.shutdown()
+    data = _collect(env, policy, 5)
     assert data[keys.ACTION].shape == (2, 5, 25, 12)
     n_regen = data["next", *keys.N_REGEN]
     if gate == "never":
@@ -165,13 +171,7 @@ def test_every_gate_in_a_collector_over_serial_env(task, gate):
 def test_policy_in_a_collector_over_parallel_env():
     env = make_torchrl_env("handover", num_envs=2, parallel=True, max_episode_steps=30)
     policy = make_policy(env, "tiny", gate="event")
-    collector = Collector(
-        env, policy, frames_per_batch=2 * 4, total_frames=2 * 4, auto_register_policy_transforms=True
-    )
-    try:
-        data = next(iter(collector))
-    finally:
-        collector.shutdown()
+    data = _collect(env, policy, 4)
     assert data[keys.ACTION].shape == (2, 4, 25, 12)
     assert ((data[keys.N_DECISIONS] == 0) | (data[keys.N_DECISIONS] > 0)).all()
 
@@ -179,13 +179,7 @@ def test_policy_in_a_collector_over_parallel_env():
 def test_policy_with_pixels():
     env = make_torchrl_env("handover", num_envs=2, obs_mode="state+pixels", image_size=32)
     policy = make_policy(env, "tiny", gate="async:2")
-    collector = Collector(
-        env, policy, frames_per_batch=2 * 3, total_frames=2 * 3, auto_register_policy_transforms=True
-    )
-    try:
-        data = next(iter(collector))
-    finally:
-        collector.shutdown()
+    data = _collect(env, policy, 3)
     assert data[keys.image_key("head")].shape == (2, 3, 3, 32, 32)
     assert policy.model.encoder is not None and data[keys.ACTION].shape == (2, 3, 25, 12)
 
