@@ -16,6 +16,7 @@ import numpy as np
 from ..base import HOME, CogWAMEnv
 from ..control import ACTION_DIM, ACTION_PER_ARM, POS_SCALE, ROT_SCALE, wrap_angle
 from ..layout import ARMS
+from ..scene import FINGER_RANGE
 
 GRIP_OPEN, GRIP_CLOSED = 1.0, -1.0
 SAFE_Z = 0.16
@@ -79,7 +80,7 @@ class Expert:
         """Keep the desired pose; keep the gripper command as it is unless ``grip`` is given."""
         d_pos, d_yaw, d_pitch = self.env.arms[arm].desired(self.env.data)
         if grip is None:
-            grip = 2.0 * self.env.data.ctrl[self.env.arms[arm].finger_act[0]] / 0.04 - 1.0
+            grip = 2.0 * self.env.data.ctrl[self.env.arms[arm].finger_act[0]] / FINGER_RANGE - 1.0
         return self.move(arm, d_pos, d_yaw, d_pitch, grip)
 
     def transit(

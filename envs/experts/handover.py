@@ -14,7 +14,6 @@ from .base import GRIP_CLOSED, GRIP_OPEN, Expert, grasp_yaw
 
 TRANSFER = np.array([0.0, 0.0, 0.2])  # block centre during the exchange
 WAIT = {"right": np.array([0.12, 0.0, 0.32]), "left": np.array([-0.2, 0.0, 0.3])}
-CLOSE_STEPS = 6  # control steps to wait for the fingers to close before lifting
 GIVE_UP_STEPS = 14  # closing this long without a grasp: open and retry
 PLACE_Z = BLOCK_HALF[2] + 0.006
 LEFT_REACH_X = 0.08  # a block lying beyond this x is picked by the right arm
