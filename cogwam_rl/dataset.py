@@ -321,3 +321,19 @@ class DemoDataset:
         text = generation_target(memory_increment(prev_items, cur_items), self._text(("text", "subtask"), i))
         ids, n = self.tokenizer.encode_padded(text, GENERATION_LEN)
         return torch.as_tensor(ids), torch.tensor(n)
+
+
+def generation_mask(
+    decision: torch.Tensor, gen_on_keep: float, generator: torch.Generator | None = None
+) -> torch.Tensor:
+    """Which semantic samples train the generation head: every UPDATE, and each KEEP with probability
+    ``gen_on_keep`` (its target is ``Memory Add: none.`` with the unchanged subtask).
+
+    Args:
+        decision: ``[N]`` decision labels (1 = UPDATE) of a semantic batch.
+        gen_on_keep: probability in ``[0, 1]``.
+    """
+    if not 0.0 <= gen_on_keep <= 1.0:
+        raise ValueError(f"gen_on_keep must be in [0, 1], got {gen_on_keep}")
+    keep_draw = torch.rand(decision.shape, generator=generator) < gen_on_keep
+    return (decision == 1) | keep_draw

@@ -28,6 +28,9 @@ class ModelConfig:
     semantic / world / shared_query: ablation switches.
     decision_threshold: UPDATE when sigmoid-like P(UPDATE) >= threshold (the ``event`` gate).
     dropout: dropout everywhere (0 at these sizes).
+    gen_on_keep: share of KEEP decision points whose generation target (``Memory Add: none.`` and the
+        unchanged subtask) also trains the generation head, so that ``sync`` / ``async`` regenerations
+        are in distribution (paper Q3); see :func:`cogwam_rl.dataset.generation_mask`.
     teacher_path: pixel observations only: a frozen teacher from ``cogwam-rl teacher`` (``.safetensors``);
         empty = a fixed random encoder, the documented fallback. State observations always use the
         fixed projection of the future state.
@@ -58,3 +61,4 @@ class ModelConfig:
     decision_threshold: float = 0.5
     dropout: float = 0.0
     teacher_path: str = ""
+    gen_on_keep: float = 0.25

@@ -99,3 +99,15 @@ def test_resume_after_interruption(dataset_dir, tmp_path):
     assert resumed["summary"] == json.loads((dataset_dir / "metadata.json").read_text())["summary"]
     with pytest.raises(ValueError, match="another config"):
         make_demos(DemosConfig(episodes=5, workers=1, out=str(out)), progress=False)
+
+
+def test_generation_mask_trains_every_update_and_a_share_of_keeps():
+    from cogwam_rl.dataset import generation_mask
+
+    decision = torch.tensor([1] * 100 + [0] * 2000)
+    mask = generation_mask(decision, 0.25, generator=torch.Generator().manual_seed(0))
+    assert mask[:100].all()
+    assert 0.22 < mask[100:].float().mean().item() < 0.28
+    assert not generation_mask(decision, 0.0)[100:].any()
+    with pytest.raises(ValueError, match="gen_on_keep"):
+        generation_mask(decision, 1.5)
