@@ -10,11 +10,13 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import cogwam_rl.envs as E
 
+CASES = [(t, "std", "state") for t in E.list_tasks()] + [(t, "std", "state+pixels") for t in E.list_tasks()]
+CASES += [(t, "rand", "state") for t in E.list_tasks()]
 
-@pytest.mark.parametrize("task", E.list_tasks())
-@pytest.mark.parametrize("obs_mode", ["state", "state+pixels"])
-def test_env_checkers(task, obs_mode):
-    env = E.make(task, obs_mode=obs_mode, render_mode="rgb_array", render_size=64)
+
+@pytest.mark.parametrize(("task", "variant", "obs_mode"), CASES)
+def test_env_checkers(task, variant, obs_mode):
+    env = E.make(task, variant=variant, obs_mode=obs_mode, render_mode="rgb_array", render_size=64)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # any checker warning fails the test
         check_env(env, skip_render_check=False)

@@ -181,7 +181,7 @@ def test_sequence_press_buttons_are_locked_while_lit_and_out_of_order_press_fail
     for _ in range(SHOW_STEPS):
         env.step(np.zeros(12, np.float32))
     assert not task.lit and env.model.jnt_range[task._button_joints][:, 0].max() < -0.01
-    cap = env.model.body(f"button_{wrong}").id
+    cap = env.model.body(task.button_body(wrong)).id
     env.data.xfrc_applied[cap, 2] = -5.0  # something pushes the wrong button down
     for _ in range(3):
         _, _, term, trunc, info = env.step(np.zeros(12, np.float32))

@@ -17,9 +17,10 @@ TASKS = E.list_tasks()
 
 
 @pytest.mark.parametrize("task", TASKS)
-def test_expert_completes_every_stage(task):
+@pytest.mark.parametrize("variant", ["std", "rand"])
+def test_expert_completes_every_stage(task, variant):
     for seed in (0, 1, 2):
-        res = run_expert_episode(task, seed)
+        res = run_expert_episode(task, seed, variant=variant)
         assert res.success, res
         assert all(s > 0 for s in res.stage_done_step)
         assert res.stage_done_step == sorted(res.stage_done_step)
@@ -33,9 +34,10 @@ def test_fresh_expert_takes_over_from_a_perturbed_state(task, perturb):
 
 
 @pytest.mark.parametrize("task", TASKS)
-def test_random_policy_does_not_succeed(task):
+@pytest.mark.parametrize("variant", ["std", "rand"])
+def test_random_policy_does_not_succeed(task, variant):
     for seed in (0, 1):
-        assert not run_random_episode(task, seed).success
+        assert not run_random_episode(task, seed, variant=variant).success
 
 
 def test_expert_noise_is_seeded_and_bounded():

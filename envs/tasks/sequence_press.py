@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..layout import DARK_RGBA, RGBA
+from ..layout import COLORS, DARK_RGBA, RGBA
 from ..scene import DualArmScene
 from ..stages import Stage
 from .base import Slot, Task
@@ -31,6 +31,8 @@ OBSERVE_STEP = 10
 PRESS_DEPTH = 0.007
 RELEASE_DEPTH = 0.003
 CAP_TOP = 0.032  # cap top above the housing origin
+N_DISTRACTORS = 2  # rand variant
+DISTRACTOR_HALF = (0.02, 0.02, 0.02)
 INSTRUCTIONS = (
     "press the buttons in the order shown on the panel",
     "watch the panel and then press the buttons in the same order",
@@ -45,32 +47,42 @@ def button_arm(x: float) -> str:
 
 class SequencePress(Task):
     name = "sequence_press"
+    variants = ("std", "rand")
     max_steps = 360
     description = "memorise a colour order shown for 40 steps, then press the buttons in that order"
 
     @classmethod
     def all_texts(cls, variant: str = "std") -> list[str]:
-        colors = BUTTON_COLORS
+        colors = BUTTON_COLORS if variant == "std" else COLORS
         orders = [", ".join(p) for n in (3, 4) for p in itertools.permutations(colors, n)]
         stages = [f"observe the order: {o}" for o in orders]
         stages += [f"{arm} arm: press the {c} button" for arm in ("left", "right") for c in colors]
         return list(INSTRUCTIONS) + stages
 
     def build(self, scene: DualArmScene) -> None:
-        for color, x in zip(BUTTON_COLORS, BUTTON_X, strict=True):
-            scene.add_button(f"button_{color}", color, (x, BUTTON_Y, 0.0))
+        for i, (color, x) in enumerate(zip(BUTTON_COLORS, BUTTON_X, strict=True)):
+            scene.add_button(f"button{i}", color, (x, BUTTON_Y, 0.0))
         scene.add_panel("panel", len(BUTTON_COLORS), PANEL_POS)
+        if self.variant == "rand":
+            for k in range(N_DISTRACTORS):
+                scene.add_free_box(
+                    f"distractor{k}", DISTRACTOR_HALF, "purple", (0.1 * k, -0.25, DISTRACTOR_HALF[2])
+                )
 
     def bind(self, env) -> None:
         super().bind(env)
         m = self.model
-        self._button_qpos = np.array([m.joint(f"button_{c}").qposadr[0] for c in BUTTON_COLORS])
-        self._housing = np.array([m.body(f"button_{c}_housing").id for c in BUTTON_COLORS])
+        n = len(BUTTON_COLORS)
+        self._button_qpos = np.array([m.joint(f"button{i}").qposadr[0] for i in range(n)])
+        self._housing = np.array([m.body(f"button{i}_housing").id for i in range(n)])
+        self._caps = np.array([m.geom(f"button{i}").id for i in range(n)])
         self._housing_pos0 = m.body_pos[self._housing].copy()
         self._lamps = np.array([m.geom(f"panel_lamp{i}").id for i in range(len(BUTTON_COLORS))])
-        self._button_joints = np.array([m.joint(f"button_{c}").id for c in BUTTON_COLORS])
+        self._button_joints = np.array([m.joint(f"button{i}").id for i in range(n)])
         self._travel = m.jnt_range[self._button_joints].copy()
+        self.colors: list[str] = list(BUTTON_COLORS)  # button colour at each position, left to right
         self.order: list[str] = list(BUTTON_COLORS[:3])
+        self.distractors: list[str] = []
         self.offsets = np.zeros((len(BUTTON_COLORS), 2))
         self.n_pressed = 0
         self.down = np.zeros(len(BUTTON_COLORS), dtype=bool)
@@ -78,9 +90,21 @@ class SequencePress(Task):
 
     # -- episode -----------------------------------------------------------------------------------
     def reset(self, rng: np.random.Generator) -> None:
+        rand = self.variant == "rand"
+        # rand: a colour permutation over all colours, wider button placement, distractor blocks
+        self.colors = [COLORS[i] for i in rng.permutation(len(COLORS))[:4]] if rand else list(BUTTON_COLORS)
         n = int(rng.integers(3, 5))
-        self.order = [BUTTON_COLORS[i] for i in rng.permutation(len(BUTTON_COLORS))[:n]]
-        self.offsets = rng.uniform(-0.01, 0.01, size=(len(BUTTON_COLORS), 2))
+        self.order = [self.colors[i] for i in rng.permutation(len(self.colors))[:n]]
+        self.offsets = rng.uniform(
+            -0.025 if rand else -0.01, 0.025 if rand else 0.01, size=(len(BUTTON_COLORS), 2)
+        )
+        if rand:
+            self.distractors = [COLORS[i] for i in rng.integers(len(COLORS), size=N_DISTRACTORS)]
+            for k in range(N_DISTRACTORS):
+                xy = (rng.uniform(-0.3, 0.3), rng.uniform(-0.3, -0.2))
+                self.set_free_pose(
+                    f"distractor{k}", (*xy, DISTRACTOR_HALF[2] + 1e-4), float(rng.uniform(-1.5, 1.5))
+                )
         self.instruction = INSTRUCTIONS[int(rng.integers(len(INSTRUCTIONS)))]
         self.n_pressed = 0
         self.down[:] = False
@@ -88,15 +112,19 @@ class SequencePress(Task):
         self._apply_model()
 
     def _apply_model(self) -> None:
-        n = len(BUTTON_COLORS)
-        self._visible_dark = np.array([True] * n + [False] * n)
-        self._visible_lit = np.array([True] * n + [i < len(self.order) for i in range(n)])
+        n, d = len(BUTTON_COLORS), [True] * len(self.distractors)
+        self._visible_dark = np.array([True] * n + [False] * n + d)
+        self._visible_lit = np.array([True] * n + [i < len(self.order) for i in range(n)] + d)
         pos = self._housing_pos0.copy()
         pos[:, :2] += self.offsets
         self.model.body_pos[self._housing] = pos
         lit = self.lit
         locked = np.array([-1e-4, 0.0])
         self.model.jnt_range[self._button_joints] = locked if lit else self._travel
+        for geom, color in zip(self._caps, self.colors, strict=True):
+            self.model.geom_rgba[geom] = RGBA[color]
+        for k, color in enumerate(self.distractors):
+            self.model.geom_rgba[self.model.geom(f"distractor{k}").id] = RGBA[color]
         for i, geom in enumerate(self._lamps):
             on = lit and i < len(self.order)
             self.model.geom_rgba[geom] = RGBA[self.order[i]] if on else DARK_RGBA
@@ -106,14 +134,18 @@ class SequencePress(Task):
         """The panel shows the order (and the buttons are locked)."""
         return self.t < SHOW_STEPS
 
+    def button_body(self, color: str) -> str:
+        """Name of the cap body of the button with that colour this episode."""
+        return f"button{self.colors.index(color)}"
+
     def button_pos(self, color: str) -> np.ndarray:
         """World position of the top of a button's cap."""
-        body = self.model.body(f"button_{color}").id
+        body = self.model.body(self.button_body(color)).id
         return self.data.xpos[body] + np.array([0.0, 0.0, 0.008])
 
     def button_top(self, color: str) -> np.ndarray:
         """World position of the top of a button's cap at rest (it does not move when pressed)."""
-        housing = self._housing[BUTTON_COLORS.index(color)]
+        housing = self._housing[self.colors.index(color)]
         return self.data.xpos[housing] + np.array([0.0, 0.0, CAP_TOP])
 
     def arm_for(self, color: str) -> str:
@@ -137,12 +169,15 @@ class SequencePress(Task):
         return stages
 
     def slots(self) -> list[Slot]:
-        buttons = [Slot(f"button_{c}", "button", c, body=f"button_{c}") for c in BUTTON_COLORS]
+        buttons = [Slot(f"button{i}", "button", c, body=f"button{i}") for i, c in enumerate(self.colors)]
         lamps = [
             Slot(f"lamp{i}", "lamp", self.order[i] if i < len(self.order) else None, geom=f"panel_lamp{i}")
             for i in range(len(BUTTON_COLORS))
         ]
-        return buttons + lamps
+        distractors = [
+            Slot(f"distractor{k}", "block", c, body=f"distractor{k}") for k, c in enumerate(self.distractors)
+        ]
+        return buttons + lamps + distractors
 
     def visible(self) -> np.ndarray:
         return self._visible_lit if self.lit else self._visible_dark
@@ -156,7 +191,7 @@ class SequencePress(Task):
             return  # nothing pressed, nothing released (the common case)
         pressed_now = np.where(self.down, depth > RELEASE_DEPTH, depth > PRESS_DEPTH)
         for i in np.flatnonzero(pressed_now & ~self.down):
-            color = BUTTON_COLORS[i]
+            color = self.colors[i]
             if color in self.order[: self.n_pressed]:
                 continue  # pressing a finished colour again is harmless
             if self.n_pressed < len(self.order) and color == self.order[self.n_pressed]:
@@ -170,6 +205,8 @@ class SequencePress(Task):
         return {
             **super().get_state(),
             "order": list(self.order),
+            "colors": list(self.colors),
+            "distractors": list(self.distractors),
             "offsets": self.offsets.copy(),
             "n_pressed": self.n_pressed,
             "down": self.down.copy(),
@@ -179,6 +216,8 @@ class SequencePress(Task):
     def set_state(self, state: dict[str, Any]) -> None:
         super().set_state(state)
         self.order = list(state["order"])
+        self.colors = list(state["colors"])
+        self.distractors = list(state["distractors"])
         self.offsets = np.array(state["offsets"])
         self.n_pressed = int(state["n_pressed"])
         self.down = np.array(state["down"], dtype=bool)
