@@ -111,3 +111,18 @@ def test_generation_mask_trains_every_update_and_a_share_of_keeps():
     assert not generation_mask(decision, 0.0)[100:].any()
     with pytest.raises(ValueError, match="gen_on_keep"):
         generation_mask(decision, 1.5)
+
+
+def test_pixel_demonstrations(tmp_path):
+    cfg = DemosConfig(
+        tasks=["handover"],
+        episodes=1,
+        workers=1,
+        obs_mode="state+pixels",
+        image_size=32,
+        out=str(tmp_path / "pix"),
+    )
+    make_demos(cfg, progress=False)
+    batch = DemoDataset(tmp_path / "pix", "all").physical_batch(4)
+    img = batch[keys.image_key("wrist_left")]
+    assert img.shape == (4, 3, 32, 32) and img.dtype == torch.uint8 and img.float().std() > 1
