@@ -8,6 +8,7 @@ import sys
 
 import pytest
 
+import cogwam_rl.envs as E
 from cogwam_rl.cli import main
 from cogwam_rl.config import ConfigError, compose
 from cogwam_rl.envs.gallery import GalleryConfig
@@ -37,7 +38,8 @@ def test_envs_command_lists_checklists(capsys):
 def test_gallery_command_writes_pngs(tmp_path):
     assert main(["--no-progress", "gallery", "size=32", "mid_steps=3", f"out={tmp_path}"]) == 0
     names = sorted(p.name for p in tmp_path.glob("*.png"))
-    assert "handover.png" in names and "sequence_press_wrist_left.png" in names and len(names) == 8
+    assert "handover.png" in names and "sequence_press_wrist_left.png" in names
+    assert len(names) == 4 * len(E.list_tasks())  # 3 cameras + the montage per task
 
 
 def test_bench_env_command_writes_json(tmp_path, capsys):

@@ -15,10 +15,13 @@ from cogwam_rl.envs.demos import DemosConfig, make_demos
 from cogwam_rl.labels import decision_labels, parse_memory_text
 
 
+TASKS = ["sequence_press", "handover"]
+
+
 @pytest.fixture(scope="module")
 def dataset_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("demos")
-    cfg = DemosConfig(episodes=4, shard_episodes=2, workers=1, val_fraction=0.25, out=str(out))
+    cfg = DemosConfig(TASKS, episodes=4, shard_episodes=2, workers=1, val_fraction=0.25, out=str(out))
     make_demos(cfg, progress=False)
     return out
 
@@ -93,12 +96,12 @@ def test_resume_after_interruption(dataset_dir, tmp_path):
     (out / "metadata.json").write_text(json.dumps(meta))
     shutil.rmtree(out / "shards" / lost["name"])
     (out / "shards" / f".tmp-{lost['name']}").mkdir()  # ... and left a half-written folder
-    cfg = DemosConfig(episodes=4, shard_episodes=2, workers=1, val_fraction=0.25, out=str(out))
+    cfg = DemosConfig(TASKS, episodes=4, shard_episodes=2, workers=1, val_fraction=0.25, out=str(out))
     resumed = make_demos(cfg, progress=False)
     assert resumed["complete"] and len(resumed["shards"]) == 4
     assert resumed["summary"] == json.loads((dataset_dir / "metadata.json").read_text())["summary"]
     with pytest.raises(ValueError, match="another config"):
-        make_demos(DemosConfig(episodes=5, workers=1, out=str(out)), progress=False)
+        make_demos(DemosConfig(TASKS, episodes=5, workers=1, out=str(out)), progress=False)
 
 
 def test_generation_mask_trains_every_update_and_a_share_of_keeps():

@@ -39,7 +39,7 @@ def _expert_rollout(env, seed, steps=None):
 
 
 def test_list_tasks_and_gym_registration():
-    assert TASKS == ["sequence_press", "handover"]
+    assert TASKS[:2] == ["sequence_press", "handover"] and "fill_box" in TASKS
     for task in TASKS:
         env = gym.make(E.gym_id(task))
         obs, info = env.reset(seed=0)

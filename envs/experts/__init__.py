@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 from .base import Expert, make_expert_for
+from .fill_box import FillBoxExpert
 from .handover import HandoverExpert
 from .sequence_press import SequencePressExpert
 
-EXPERTS: dict[str, type[Expert]] = {"sequence_press": SequencePressExpert, "handover": HandoverExpert}
+EXPERTS: dict[str, type[Expert]] = {
+    "sequence_press": SequencePressExpert,
+    "handover": HandoverExpert,
+    "fill_box": FillBoxExpert,
+}
 
 
 def make_expert(env, *, noise_std: float = 0.0, seed: int | None = None) -> Expert:

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from .base import Slot, Task
+from .fill_box import FillBox
 from .handover import Handover
 from .sequence_press import SequencePress
 
-TASKS: dict[str, type[Task]] = {cls.name: cls for cls in (SequencePress, Handover)}
+TASKS: dict[str, type[Task]] = {cls.name: cls for cls in (SequencePress, Handover, FillBox)}
 
-__all__ = ["TASKS", "Handover", "SequencePress", "Slot", "Task"]
+__all__ = ["TASKS", "FillBox", "Handover", "SequencePress", "Slot", "Task"]

@@ -1,0 +1,282 @@
+"""``fill_box``: the expert fills the box from reset and from perturbed states, a random policy does
+not, items inside the box are hidden (state and images), snapshots restore the future exactly."""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+from cogwam_rl.envs import layout
+from cogwam_rl.envs.base import CogWAMEnv
+from cogwam_rl.envs.experts.fill_box import FillBoxExpert
+from cogwam_rl.envs.tasks.fill_box import (
+    BOX_INNER,
+    ITEM_HALF,
+    MAX_TARGET,
+    STAGE_TEXT,
+    STEPS_PER_ITEM,
+    FillBox,
+    plan_arms,
+)
+
+VARIANTS = FillBox.variants
+ITEM_TYPE = layout.OBJECT_TYPES.index("item")
+
+
+def make_env(variant: str = "std", **kwargs) -> CogWAMEnv:
+    return CogWAMEnv(FillBox(variant), **kwargs)
+
+
+def make_spec_env(variant: str, **kwargs) -> CogWAMEnv:
+    """An env with a gymnasium spec (the checkers re-create it through the spec for other render modes);
+    the task is not registered, so the spec's entry point is this factory."""
+    env = make_env(variant, **kwargs)
+    env.spec = gym.envs.registration.EnvSpec(
+        id="cogwam/FillBox-v0", entry_point=make_env, kwargs={"variant": variant, **kwargs}
+    )
+    return env
+
+
+def run_episode(env: CogWAMEnv, seed: int, perturb: str = "none") -> dict:
+    """One expert episode (``perturb`` as in ``envs/expert_eval.py``) or a random-policy episode
+    (``perturb="policy_random"``); returns the final ``info``."""
+    rng = np.random.default_rng([seed, 7])
+    obs, info = env.reset(seed=seed)
+    done = False
+
+    def step(action):
+        nonlocal obs, info, done
+        obs, _, term, trunc, info = env.step(action)
+        done = term or trunc
+
+    def random_action():
+        return rng.uniform(-1.0, 1.0, 12).astype(np.float32)
+
+    if perturb == "policy_random":
+        rng = np.random.default_rng([seed, 11])
+        while not done:
+            step(random_action())
+        return info
+    if perturb == "random":
+        for _ in range(int(rng.integers(20, 61))):
+            if done:
+                break
+            step(random_action())
+    elif perturb == "mid_stage":
+        first = FillBoxExpert(env)
+        stage, hold, active_for = int(rng.integers(info["num_stages"])), int(rng.integers(2, 9)), 0
+        while not done and active_for < hold:
+            step(first.act(obs, info))
+            active_for = active_for + 1 if info["stage_index"] == stage else 0
+            if info["stage_index"] > stage:
+                break
+        for _ in range(5):
+            if done:
+                break
+            step(random_action())
+    expert = FillBoxExpert(env)  # a fresh expert takes over
+    while not done:
+        step(expert.act(obs, info))
+    return info
+
+
+def success_rate(variant: str, perturb: str, seeds) -> tuple[float, list[dict]]:
+    env = make_env(variant)
+    infos = [run_episode(env, s, perturb) for s in seeds]
+    return float(np.mean([i["success"] for i in infos])), infos
+
+
+# -- expert --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_expert_completes_every_stage(variant):
+    env = make_env(variant)
+    for seed in (0, 1, 2):
+        info = run_episode(env, seed)
+        assert info["success"], info
+        steps = list(info["stage_done_step"])
+        assert all(s > 0 for s in steps) and steps == sorted(steps)
+        assert info["t"] <= STEPS_PER_ITEM * env.task.n_target + 50
+        assert env.task.n_in_box() == env.task.n_target
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("perturb", ["random", "mid_stage"])
+def test_fresh_expert_takes_over_from_a_perturbed_state(variant, perturb):
+    rate, infos = success_rate(variant, perturb, (3, 4))
+    assert rate == 1.0, infos
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_random_policy_does_not_succeed(variant):
+    rate, infos = success_rate(variant, "policy_random", (0, 1))
+    assert rate == 0.0, infos
+
+
+def test_expert_uses_the_arms_of_the_stage_texts():
+    env = make_env("std")
+    obs, info = env.reset(seed=0)
+    expert, used, done = FillBoxExpert(env), [], False
+    while not done:
+        obs, _, term, trunc, info = env.step(expert.act(obs, info))
+        done = term or trunc
+        for arm in ("left", "right"):
+            held = expert._holding(arm)
+            if held and (not used or used[-1] != (arm, held[0])):
+                used.append((arm, held[0]))
+    assert info["success"]
+    assert [STAGE_TEXT.format(arm=arm) for arm, _ in used] == info["stage_texts"]
+
+
+# -- env contract ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("variant,obs_mode", [("std", "state"), ("rand", "state"), ("rand", "state+pixels")])
+def test_env_checkers(variant, obs_mode):
+    env = make_spec_env(variant, obs_mode=obs_mode, render_mode="rgb_array", render_size=64)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # any checker warning fails the test
+        check_env(env, skip_render_check=False)
+        sb3_check_env(env, warn=True)
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_texts_slots_and_stages(variant):
+    env = make_env(variant)
+    texts = set(FillBox.all_texts(variant))
+    word = re.compile(r"^[a-z]+(:)?$")
+    for text in texts:
+        assert all(word.match(w) for w in text.split()), text
+    counts = set()
+    for seed in range(40):
+        _, info = env.reset(seed=seed)
+        task = env.task
+        assert info["instruction"] in texts
+        assert set(info["stage_texts"]) <= texts
+        assert len(task.slots()) <= layout.NUM_SLOTS
+        assert len(info["stage_texts"]) <= min(layout.MAX_STAGES, 8)
+        assert 2 <= task.n_target <= MAX_TARGET and 1 <= task.n_items - task.n_target <= 3
+        xs = task.items_pos()[:, 0]
+        assert (xs < 0).any() and (xs > 0).any()  # items on both sides
+        assert not task.inside().any()
+        counts.add(task.n_target)
+        # the slot block shows every item, all of one type and colour
+        slots = layout.split_state(env._state_vector())
+        n = task.n_items
+        assert (slots["slot_type"][1 : 1 + n, ITEM_TYPE] == 1).all()
+        assert (slots["slot_color"][1 : 1 + n] == slots["slot_color"][1]).all()
+        if variant == "rand":
+            assert task.distractor_color not in (None, task.color)
+    assert counts == {2, 3, 4}
+
+
+def test_plan_alternates_arms():
+    assert plan_arms(4, 2, 2) == ["left", "right", "left", "right"]
+    assert plan_arms(3, 1, 3) == ["right", "left", "right"]
+    assert plan_arms(4, 3, 1) == ["left", "right", "left", "left"]
+    with pytest.raises(ValueError):
+        plan_arms(3, 1, 1)
+
+
+def _teleport_into_box(env: CogWAMEnv, i: int, dxy=(0.0, 0.04)) -> None:
+    task = env.task
+    pos = (task.box_xy[0] + dxy[0], task.box_xy[1] + dxy[1], ITEM_HALF + 1e-4)
+    task.set_free_pose(f"item{i}", pos)
+
+
+def test_items_inside_the_box_are_hidden_in_state_and_images():
+    env = make_env("std", obs_mode="state+pixels", image_size=64)
+    env.reset(seed=0)
+    task = env.task
+    zero = np.zeros(12, np.float32)
+    obs, *_ = env.step(zero)
+    assert layout.split_state(obs["state"])["slot_visible"][1].item() == 1.0
+    _teleport_into_box(env, 0, (0.0, BOX_INNER[1] - 0.03))  # back of the box: in the head camera's view
+    obs, *_ = env.step(zero)
+    assert task.hidden[0] and not task.hidden[1 : task.n_items].any()
+    slots = layout.split_state(obs["state"])
+    assert slots["slot_mask"][1] == 1.0 and slots["slot_visible"][1] == 0.0
+    assert not slots["slot_pos"][1].any() and not slots["slot_type"][1].any()
+    assert slots["slot_visible"][2] == 1.0
+    assert env.model.geom_rgba[task.item_geoms[0], 3] == 0.0
+    hidden_img = env.render_cameras()["head"].astype(int)
+    env.model.geom_rgba[task.item_geoms[0], 3] = 1.0  # what the camera would show without hiding
+    shown_img = env.render_cameras()["head"].astype(int)
+    assert np.abs(shown_img - hidden_img).sum() > 0
+    # taken out again, the item shows up again
+    task.set_free_pose("item0", (-0.3, -0.2, ITEM_HALF + 1e-4))
+    obs, *_ = env.step(zero)
+    assert not task.hidden[0] and env.model.geom_rgba[task.item_geoms[0], 3] == 1.0
+    assert layout.split_state(obs["state"])["slot_visible"][1] == 1.0
+
+
+def test_too_many_items_fail_and_a_fallen_item_fails():
+    env = make_env("std")
+    _, info = env.reset(seed=1)
+    task = env.task
+    offsets = [(-0.05, -0.04), (-0.05, 0.04), (0.05, -0.04), (0.05, 0.04), (0.0, 0.0)]
+    for i in range(task.n_target + 1):
+        _teleport_into_box(env, i, offsets[i])
+    _, _, term, _, info = env.step(np.zeros(12, np.float32))
+    assert term and info["failed"] and info["failure_reason"] == "too many items in the box"
+    assert not info["success"]
+    env.reset(seed=1)
+    env.task.set_free_pose("item0", (0.0, -0.6, 0.2))  # beyond the table's front edge
+    done = False
+    while not done:
+        _, _, term, trunc, info = env.step(np.zeros(12, np.float32))
+        done = term or trunc
+    assert info["failed"] and info["failure_reason"] == "an item fell off the table"
+
+
+def test_snapshot_restores_the_future_exactly():
+    env = make_env("rand")
+    obs, info = env.reset(seed=5)
+    expert = FillBoxExpert(env)
+    while info["stage_index"] < 1:  # one item is in the box (hidden) when the snapshot is taken
+        obs, _, _, _, info = env.step(expert.act(obs, info))
+    for _ in range(5):
+        obs, _, _, _, info = env.step(expert.act(obs, info))
+    snap = env.get_state()
+    rgba = env.model.geom_rgba.copy()
+    body_pos = env.model.body_pos.copy()
+    actions, future, done = [], [], False
+    while not done:
+        a = expert.act(obs, info)
+        obs, r, term, trunc, info = env.step(a)
+        actions.append(a)
+        future.append((obs["state"].copy(), r, info["stage_index"]))
+        done = term or trunc
+    assert info["success"]
+    env.reset(seed=99)  # another episode in between: colours, box pose and hidden items change
+    env.set_state(snap)
+    assert np.array_equal(env.model.geom_rgba, rgba) and np.array_equal(env.model.body_pos, body_pos)
+    for a, (state, r, k) in zip(actions, future, strict=True):
+        obs, r2, _, _, info = env.step(a)
+        assert np.array_equal(obs["state"], state) and r2 == r and info["stage_index"] == k
+
+
+# -- the 100-seed measurements ---------------------------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_expert_success_from_reset_100_seeds(variant):
+    rate, _ = success_rate(variant, "none", range(100))
+    assert rate >= 0.95
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_expert_success_from_perturbed_states(variant):
+    r_random, _ = success_rate(variant, "random", range(50))
+    r_mid, _ = success_rate(variant, "mid_stage", range(50))
+    assert (r_random + r_mid) / 2 >= 0.8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_random_policy_never_succeeds_20_seeds(variant):
+    rate, _ = success_rate(variant, "policy_random", range(20))
+    assert rate == 0.0
