@@ -6,10 +6,12 @@ from .base import Expert, make_expert_for
 from .fill_box import FillBoxExpert
 from .handover import HandoverExpert
 from .sequence_press import SequencePressExpert
+from .stack import StackExpert
 
 EXPERTS: dict[str, type[Expert]] = {
     "sequence_press": SequencePressExpert,
     "handover": HandoverExpert,
+    "stack": StackExpert,
     "fill_box": FillBoxExpert,
 }
 

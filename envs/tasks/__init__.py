@@ -6,7 +6,8 @@ from .base import Slot, Task
 from .fill_box import FillBox
 from .handover import Handover
 from .sequence_press import SequencePress
+from .stack import Stack
 
-TASKS: dict[str, type[Task]] = {cls.name: cls for cls in (SequencePress, Handover, FillBox)}
+TASKS: dict[str, type[Task]] = {cls.name: cls for cls in (SequencePress, Handover, Stack, FillBox)}
 
-__all__ = ["TASKS", "FillBox", "Handover", "SequencePress", "Slot", "Task"]
+__all__ = ["TASKS", "FillBox", "Handover", "SequencePress", "Slot", "Stack", "Task"]
