@@ -14,7 +14,6 @@ from cogwam_rl.dataset import BatchSpec, DemoDataset
 from cogwam_rl.envs.demos import DemosConfig, make_demos
 from cogwam_rl.labels import decision_labels, parse_memory_text
 
-
 TASKS = ["sequence_press", "handover"]
 
 

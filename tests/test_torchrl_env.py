@@ -18,9 +18,10 @@ from cogwam_rl.semantic_state import decode_state, write_update
 
 
 @pytest.mark.parametrize("task", E.list_tasks())
+@pytest.mark.parametrize("variant", ["std", "rand"])
 @pytest.mark.parametrize("batch", [{}, {"num_envs": 2}, {"num_envs": 2, "parallel": True}])
-def test_check_env_specs(task, batch):
-    env = make_torchrl_env(task, **batch)
+def test_check_env_specs(task, variant, batch):
+    env = make_torchrl_env(task, variant=variant, **batch)
     try:
         check_env_specs(env, seed=0)
         assert env.action_key == keys.ACTION

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from .base import Expert, make_expert_for
+from .drawer import DrawerExpert
 from .fill_box import FillBoxExpert
 from .handover import HandoverExpert
 from .sequence_press import SequencePressExpert
@@ -13,6 +14,7 @@ EXPERTS: dict[str, type[Expert]] = {
     "handover": HandoverExpert,
     "stack": StackExpert,
     "fill_box": FillBoxExpert,
+    "drawer": DrawerExpert,
 }
 
 
