@@ -11,7 +11,9 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import cogwam_rl.envs as E
 
 CASES = [(t, "std", "state") for t in E.list_tasks()] + [(t, "std", "state+pixels") for t in E.list_tasks()]
-CASES += [(t, "rand", "state") for t in E.list_tasks()]
+CASES += [(t, "rand", "state") for t in E.list_tasks()] + [
+    (t, "rand", "state+pixels") for t in E.list_tasks()
+]
 
 
 @pytest.mark.parametrize(("task", "variant", "obs_mode"), CASES)
