@@ -57,3 +57,18 @@ def test_check_experts_summary(tmp_path):
     assert entry["none"]["episodes"] == 2 and entry["perturbed"]["episodes"] == 2
     assert len(entry["stage_steps"]) == 4
     assert "handover/std" in format_table(summary) and (tmp_path / "experts.json").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("task", TASKS)
+@pytest.mark.parametrize("variant", ["std", "rand"])
+def test_success_tables_100_seeds(task, variant):
+    """The suite's targets: >= 95% from reset (100 seeds), >= 80% from perturbed states (50 random starts
+    + 50 half-done stages), a random policy on none of 20 seeds (``cogwam-rl experts`` reports them)."""
+    cfg = ExpertCheckConfig(
+        tasks=[task], variants=[variant], episodes=100, perturbed=50, random_episodes=20, out=""
+    )
+    entry = check_experts(cfg, progress=False)["tasks"][f"{task}/{variant}"]
+    assert entry["none"]["success_rate"] >= 0.95, entry["none"]["failures"]
+    assert entry["perturbed"]["success_rate"] >= 0.80
+    assert entry["random_policy"]["successes"] == 0

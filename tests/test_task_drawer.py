@@ -1,19 +1,16 @@
-"""The ``drawer`` task and its expert: env contract, snapshots, texts, stability, and expert success
-from reset, from perturbed states and of a random policy (the 100-seed tables are ``slow`` tests).
+"""The ``drawer`` task: snapshots, texts, slots, stability and the drawer's own physics.
 
-The task is not registered in the suite yet, so these tests build ``CogWAMEnv(Drawer(v))`` directly and
-run their own loops, with the perturbations of ``envs/expert_eval.py``.
+Expert success from reset and perturbed states, a random policy, and the env checkers are the
+suite-wide tests (``test_experts.py``, ``test_checkers.py``, the slow 100-seed table in
+``test_experts.py``); this file holds what is particular to the task.
 """
 
 from __future__ import annotations
 
 import re
-import warnings
 
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from cogwam_rl.envs import layout
 from cogwam_rl.envs.base import CogWAMEnv
@@ -35,93 +32,7 @@ def _random_action(rng: np.random.Generator) -> np.ndarray:
     return rng.uniform(-1.0, 1.0, 12).astype(np.float32)
 
 
-def run_expert(env: CogWAMEnv, seed: int, perturb: str = "none") -> dict:
-    """One expert episode from ``seed``, optionally from a perturbed state (as ``expert_eval``):
-    ``random`` = 20-60 random steps, then a fresh expert; ``mid_stage`` = the expert runs until a random
-    stage has been active 2-8 steps, 5 random steps follow, then a fresh expert finishes."""
-    rng = np.random.default_rng([seed, 7])
-    obs, info = env.reset(seed=seed)
-    done = False
-    texts = {info["instruction"], *info["stage_texts"]}
-
-    def step(action):
-        nonlocal obs, info, done
-        obs, _, term, trunc, info = env.step(action)
-        done = term or trunc
-
-    if perturb == "random":
-        for _ in range(int(rng.integers(20, 61))):
-            if done:
-                break
-            step(_random_action(rng))
-    elif perturb == "mid_stage":
-        first = DrawerExpert(env)
-        stage, hold, active_for = int(rng.integers(info["num_stages"])), int(rng.integers(2, 9)), 0
-        while not done and active_for < hold:
-            step(first.act(obs, info))
-            active_for = active_for + 1 if info["stage_index"] == stage else 0
-            if info["stage_index"] > stage:
-                break
-        for _ in range(5):
-            if done:
-                break
-            step(_random_action(rng))
-    expert = DrawerExpert(env)
-    while not done:
-        step(expert.act(obs, info))
-    return {**info, "texts": texts}
-
-
-def run_random(env: CogWAMEnv, seed: int) -> dict:
-    rng = np.random.default_rng([seed, 11])
-    _, info = env.reset(seed=seed)
-    done = False
-    while not done:
-        _, _, term, trunc, info = env.step(_random_action(rng))
-        done = term or trunc
-    return info
-
-
-def _stage_steps(results: list[dict]) -> list[float]:
-    rows = [np.diff([0, *r["stage_done_step"]]) for r in results if r["success"]]
-    return [float(np.median([row[k] for row in rows])) for k in range(len(rows[0]))] if rows else []
-
-
 # -- fast tests ---------------------------------------------------------------------------------------
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_expert_completes_every_stage(variant):
-    env = _env(variant)
-    for seed in (0, 1, 2):
-        info = run_expert(env, seed)
-        assert info["success"], (seed, info["stage_done_step"], info["failure_reason"])
-        steps = list(info["stage_done_step"])
-        assert all(s > 0 for s in steps) and steps == sorted(steps)
-        assert info["t"] <= Drawer.max_steps
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-@pytest.mark.parametrize("perturb", ["random", "mid_stage"])
-def test_fresh_expert_takes_over_from_a_perturbed_state(variant, perturb):
-    env = _env(variant)
-    results = [run_expert(env, seed, perturb) for seed in (3, 4)]
-    assert all(r["success"] for r in results), [(r["stage_done_step"], r["failure_reason"]) for r in results]
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_random_policy_does_not_succeed(variant):
-    env = _env(variant)
-    for seed in (0, 1):
-        info = run_random(env, seed)
-        assert not info["success"] and not info["unstable"]
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_env_checkers(variant):
-    env = CogWAMEnv(Drawer(variant))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # any checker warning fails the test
-        check_env(env, skip_render_check=True)
-        sb3_check_env(env, warn=True)
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
@@ -195,28 +106,3 @@ def test_drawer_stays_where_it_is_left():
 
 
 # -- slow tests: the success tables ----------------------------------------------------------------
-@pytest.mark.slow
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_expert_success_from_reset_100_seeds(variant):
-    env = _env(variant)
-    results = [run_expert(env, seed) for seed in range(100)]
-    rate = np.mean([r["success"] for r in results])
-    print(f"drawer/{variant} from reset: {rate:.2%}, median steps per stage {_stage_steps(results)}")
-    assert rate >= 0.95
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_expert_success_from_perturbed_states(variant):
-    env = _env(variant)
-    rand = [run_expert(env, seed, "random")["success"] for seed in range(50)]
-    mid = [run_expert(env, seed, "mid_stage")["success"] for seed in range(50)]
-    print(f"drawer/{variant} random start: {np.mean(rand):.0%}, mid stage: {np.mean(mid):.0%}")
-    assert np.mean(rand + mid) >= 0.8
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_random_policy_fails_on_20_seeds(variant):
-    env = _env(variant)
-    assert not any(run_random(env, seed)["success"] for seed in range(20))

@@ -1,16 +1,16 @@
-"""``fill_box``: the expert fills the box from reset and from perturbed states, a random policy does
-not, items inside the box are hidden (state and images), snapshots restore the future exactly."""
+"""``fill_box``: items inside the box are hidden (state and images), failures, arm plan, snapshots.
+
+Expert success from reset and perturbed states, a random policy, and the env checkers are the
+suite-wide tests (``test_experts.py``, ``test_checkers.py``, the slow 100-seed table in
+``test_experts.py``); this file holds what is particular to the task.
+"""
 
 from __future__ import annotations
 
 import re
-import warnings
 
-import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from cogwam_rl.envs import layout
 from cogwam_rl.envs.base import CogWAMEnv
@@ -20,7 +20,6 @@ from cogwam_rl.envs.tasks.fill_box import (
     ITEM_HALF,
     MAX_TARGET,
     STAGE_TEXT,
-    STEPS_PER_ITEM,
     FillBox,
     plan_arms,
 )
@@ -33,89 +32,7 @@ def make_env(variant: str = "std", **kwargs) -> CogWAMEnv:
     return CogWAMEnv(FillBox(variant), **kwargs)
 
 
-def make_spec_env(variant: str, **kwargs) -> CogWAMEnv:
-    """An env with a gymnasium spec (the checkers re-create it through the spec for other render modes);
-    the task is not registered, so the spec's entry point is this factory."""
-    env = make_env(variant, **kwargs)
-    env.spec = gym.envs.registration.EnvSpec(
-        id="cogwam/FillBox-v0", entry_point=make_env, kwargs={"variant": variant, **kwargs}
-    )
-    return env
-
-
-def run_episode(env: CogWAMEnv, seed: int, perturb: str = "none") -> dict:
-    """One expert episode (``perturb`` as in ``envs/expert_eval.py``) or a random-policy episode
-    (``perturb="policy_random"``); returns the final ``info``."""
-    rng = np.random.default_rng([seed, 7])
-    obs, info = env.reset(seed=seed)
-    done = False
-
-    def step(action):
-        nonlocal obs, info, done
-        obs, _, term, trunc, info = env.step(action)
-        done = term or trunc
-
-    def random_action():
-        return rng.uniform(-1.0, 1.0, 12).astype(np.float32)
-
-    if perturb == "policy_random":
-        rng = np.random.default_rng([seed, 11])
-        while not done:
-            step(random_action())
-        return info
-    if perturb == "random":
-        for _ in range(int(rng.integers(20, 61))):
-            if done:
-                break
-            step(random_action())
-    elif perturb == "mid_stage":
-        first = FillBoxExpert(env)
-        stage, hold, active_for = int(rng.integers(info["num_stages"])), int(rng.integers(2, 9)), 0
-        while not done and active_for < hold:
-            step(first.act(obs, info))
-            active_for = active_for + 1 if info["stage_index"] == stage else 0
-            if info["stage_index"] > stage:
-                break
-        for _ in range(5):
-            if done:
-                break
-            step(random_action())
-    expert = FillBoxExpert(env)  # a fresh expert takes over
-    while not done:
-        step(expert.act(obs, info))
-    return info
-
-
-def success_rate(variant: str, perturb: str, seeds) -> tuple[float, list[dict]]:
-    env = make_env(variant)
-    infos = [run_episode(env, s, perturb) for s in seeds]
-    return float(np.mean([i["success"] for i in infos])), infos
-
-
 # -- expert --------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_expert_completes_every_stage(variant):
-    env = make_env(variant)
-    for seed in (0, 1, 2):
-        info = run_episode(env, seed)
-        assert info["success"], info
-        steps = list(info["stage_done_step"])
-        assert all(s > 0 for s in steps) and steps == sorted(steps)
-        assert info["t"] <= STEPS_PER_ITEM * env.task.n_target + 50
-        assert env.task.n_in_box() == env.task.n_target
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-@pytest.mark.parametrize("perturb", ["random", "mid_stage"])
-def test_fresh_expert_takes_over_from_a_perturbed_state(variant, perturb):
-    rate, infos = success_rate(variant, perturb, (3, 4))
-    assert rate == 1.0, infos
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_random_policy_does_not_succeed(variant):
-    rate, infos = success_rate(variant, "policy_random", (0, 1))
-    assert rate == 0.0, infos
 
 
 def test_expert_uses_the_arms_of_the_stage_texts():
@@ -134,13 +51,6 @@ def test_expert_uses_the_arms_of_the_stage_texts():
 
 
 # -- env contract ----------------------------------------------------------------------------------
-@pytest.mark.parametrize("variant,obs_mode", [("std", "state"), ("rand", "state"), ("rand", "state+pixels")])
-def test_env_checkers(variant, obs_mode):
-    env = make_spec_env(variant, obs_mode=obs_mode, render_mode="rgb_array", render_size=64)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # any checker warning fails the test
-        check_env(env, skip_render_check=False)
-        sb3_check_env(env, warn=True)
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
@@ -260,23 +170,3 @@ def test_snapshot_restores_the_future_exactly():
 
 
 # -- the 100-seed measurements ---------------------------------------------------------------------
-@pytest.mark.slow
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_expert_success_from_reset_100_seeds(variant):
-    rate, _ = success_rate(variant, "none", range(100))
-    assert rate >= 0.95
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_expert_success_from_perturbed_states(variant):
-    r_random, _ = success_rate(variant, "random", range(50))
-    r_mid, _ = success_rate(variant, "mid_stage", range(50))
-    assert (r_random + r_mid) / 2 >= 0.8
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_random_policy_never_succeeds_20_seeds(variant):
-    rate, _ = success_rate(variant, "policy_random", range(20))
-    assert rate == 0.0

@@ -1,21 +1,15 @@
-"""The ``stack`` task and its expert: env contract, predicates, snapshots, texts, expert success.
+"""The ``stack`` task: predicates on built towers, failures, snapshots, texts, and the expert's repairs.
 
-The task is not registered in the suite here (the registry lists it later), so every test builds the env
-directly: ``CogWAMEnv(Stack(variant))``. The episode loops below follow ``envs/expert_eval.py``
-(``random``: 20-60 random steps after reset, then a fresh expert; ``mid_stage``: the expert runs until
-a random stage has been active 2-8 steps, 5 random steps follow, then a fresh expert finishes).
+Expert success from reset and perturbed states, a random policy, and the env checkers are the
+suite-wide tests (``test_experts.py``, ``test_checkers.py``, the slow 100-seed table in
+``test_experts.py``); this file holds what is particular to the task.
 """
 
 from __future__ import annotations
 
-import warnings
-
-import gymnasium as gym
 import mujoco
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from cogwam_rl.envs import layout
 from cogwam_rl.envs.base import CogWAMEnv
@@ -33,50 +27,6 @@ def _random_action(rng: np.random.Generator) -> np.ndarray:
     return rng.uniform(-1.0, 1.0, 12).astype(np.float32)
 
 
-def run_episode(env: CogWAMEnv, seed: int, perturb: str = "none") -> dict:
-    """One expert episode from ``seed`` (optionally perturbed first); returns the final ``info``."""
-    rng = np.random.default_rng([seed, 7])
-    obs, info = env.reset(seed=seed)
-    done = False
-
-    def step(action):
-        nonlocal obs, info, done
-        obs, _, term, trunc, info = env.step(action)
-        done = term or trunc
-
-    if perturb == "random":
-        for _ in range(int(rng.integers(20, 61))):
-            if done:
-                break
-            step(_random_action(rng))
-    elif perturb == "mid_stage":
-        first = StackExpert(env, seed=seed)
-        stage, hold, active_for = int(rng.integers(info["num_stages"])), int(rng.integers(2, 9)), 0
-        while not done and active_for < hold:
-            step(first.act(obs, info))
-            active_for = active_for + 1 if info["stage_index"] == stage else 0
-            if info["stage_index"] > stage:
-                break
-        for _ in range(5):
-            if done:
-                break
-            step(_random_action(rng))
-    expert = StackExpert(env, seed=seed + 1)
-    while not done:
-        step(expert.act(obs, info))
-    return info
-
-
-def run_random_episode(env: CogWAMEnv, seed: int) -> dict:
-    rng = np.random.default_rng([seed, 11])
-    _, info = env.reset(seed=seed)
-    done = False
-    while not done:
-        _, _, term, trunc, info = env.step(_random_action(rng))
-        done = term or trunc
-    return info
-
-
 def _teleport(env: CogWAMEnv, key: str, pos, yaw: float = 0.0) -> None:
     task = env.task
     task.set_free_pose(f"stack_block{task.body_of[key]}", pos, yaw)
@@ -84,46 +34,6 @@ def _teleport(env: CogWAMEnv, key: str, pos, yaw: float = 0.0) -> None:
 
 
 # -- fast tests ----------------------------------------------------------------------------------------
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_expert_completes_every_stage(variant):
-    env = _env(variant)
-    for seed in (0, 1, 2):
-        info = run_episode(env, seed)
-        assert info["success"], (seed, info["failure_reason"], info["stage_done_step"])
-        steps = list(info["stage_done_step"])
-        assert all(s > 0 for s in steps) and steps == sorted(steps)
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-@pytest.mark.parametrize("perturb", ["random", "mid_stage"])
-def test_fresh_expert_takes_over_from_a_perturbed_state(variant, perturb):
-    env = _env(variant)
-    for seed in (3, 4):
-        info = run_episode(env, seed, perturb)
-        assert info["success"], (seed, info["failure_reason"], info["stage_done_step"])
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_random_policy_does_not_succeed(variant):
-    env = _env(variant)
-    for seed in (0, 1):
-        assert not run_random_episode(env, seed)["success"]
-
-
-def make_stack(variant: str = "std", **kwargs) -> CogWAMEnv:
-    """Entry point of the spec below (the suite's ``make`` does not know the task yet)."""
-    return _env(variant, **kwargs)
-
-
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_env_checkers(variant):
-    kwargs = {"variant": variant, "render_mode": "rgb_array", "render_size": 64}
-    env = make_stack(**kwargs)
-    env.spec = gym.envs.registration.EnvSpec(id="cogwam/StackCheck-v0", entry_point=make_stack, kwargs=kwargs)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # any checker warning fails the test
-        check_env(env, skip_render_check=False)
-        sb3_check_env(env, warn=True)
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
@@ -262,24 +172,3 @@ def test_expert_clears_and_repairs_the_tower(case):
 
 
 # -- slow: the measured success tables ---------------------------------------------------------------
-@pytest.mark.slow
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_expert_success_rates(variant):
-    env = _env(variant)
-    reset = [run_episode(env, s) for s in range(100)]
-    perturbed = [run_episode(env, s, "random") for s in range(50)]
-    perturbed += [run_episode(env, s, "mid_stage") for s in range(50)]
-    rate = np.mean([i["success"] for i in reset])
-    rate_perturbed = np.mean([i["success"] for i in perturbed])
-    durations = np.median([np.diff([0, *i["stage_done_step"]]) for i in reset if i["success"]], axis=0)
-    print(
-        f"stack/{variant}: reset {rate:.2f}, perturbed {rate_perturbed:.2f}, median stage steps {durations}"
-    )
-    assert rate >= 0.95 and rate_perturbed >= 0.8
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("variant", VARIANTS)
-def test_random_policy_success_rate(variant):
-    env = _env(variant)
-    assert not any(run_random_episode(env, s)["success"] for s in range(20))
