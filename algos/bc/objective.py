@@ -1,0 +1,147 @@
+"""The joint imitation objective ``L = L_action + lambda_world L_world + lambda_sem L_sem`` (paper Sec. 3.5).
+
+- ``L_action``: flow matching of the action chunk (masked at episode ends), action stream conditioned on
+  the ACTION queries over [Z_t | instruction | S_t].
+- ``L_world``: flow matching of the frozen teacher's latents of the observation ``future_stride`` frames
+  ahead, world stream conditioned on the WORLD queries (training only; inference never runs it).
+- ``L_sem``: the decision cross-entropy over [Z_t | instruction | S_{t-} | slot] on valid decision points,
+  plus the next-token cross-entropy of ``Memory Add: ... Current Subtask: ...`` on UPDATE samples and a
+  ``gen_on_keep`` share of KEEP samples. The two label spans are disjoint and carry no relative weight.
+
+The physical batch is conditioned on the annotated state ``S_t`` here; scheduled sampling (conditioning a
+share ``rho_k`` on the planner's own prediction) is the trainer's job.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+import torch.nn.functional as F
+from tensordict import TensorDictBase
+
+from cogwam_rl import keys
+from cogwam_rl.dataset import generation_mask
+from cogwam_rl.flow_matching import flow_matching_loss, interpolate, sample_train_tau
+from cogwam_rl.planner import generation_loss
+from cogwam_rl.policy import CogWAMModel
+
+
+@dataclass
+class ObjectiveConfig:
+    """Attributes:
+    lambda_world / lambda_sem: the paper's defaults (1.0, 0.005).
+    gen_on_keep: share of KEEP decision points whose "Memory Add: none." target trains generation.
+    """
+
+    lambda_world: float = 1.0
+    lambda_sem: float = 0.005
+    gen_on_keep: float = 0.25
+
+
+def _images(model: CogWAMModel, batch: TensorDictBase) -> dict[str, torch.Tensor] | None:
+    cams = model.policy_spec.cameras
+    return {c: batch.get(keys.image_key(c)) for c in cams} if cams else None
+
+
+def _context(model: CogWAMModel, batch: TensorDictBase):
+    z, z_mask = model.encoder(batch.get(keys.STATE), _images(model, batch))
+    ctx = model.planner.encode_context(
+        z, z_mask, batch.get(keys.INSTRUCTION), batch.get(keys.INSTRUCTION_LEN_KEY)
+    )
+    return z, z_mask, ctx
+
+
+def _semantic_cache(model: CogWAMModel, ctx, batch: TensorDictBase):
+    if not model.cfg.semantic:
+        return ctx
+    return model.planner.extend(
+        ctx,
+        batch.get(keys.SEM_MEMORY),
+        batch.get(keys.SEM_MEMORY_LEN),
+        batch.get(keys.SEM_SUBTASK),
+        batch.get(keys.SEM_SUBTASK_LEN),
+    )
+
+
+def physical_losses(
+    model: CogWAMModel, batch: TensorDictBase, generator: torch.Generator | None = None
+) -> dict[str, torch.Tensor]:
+    """``{"action": L_action, "world": L_world}`` on a physical batch (``DemoDataset.physical_batch``)."""
+    z, z_mask, ctx = _context(model, batch)
+    h_world, h_act = model.planner.queries(_semantic_cache(model, ctx, batch))
+    b = z.shape[0]
+    actions = batch.get(keys.ACTION)
+    eps_a = torch.randn(actions.shape, generator=generator)
+    tau_a = sample_train_tau(
+        b, shift=model.cfg.fm_shift, num_train_timesteps=model.cfg.fm_train_timesteps, generator=generator
+    )
+    world_kwargs = {}
+    if model.cfg.world:
+        future = model.teacher(_future_observation(model, batch))
+        eps_w = torch.randn(future.shape, generator=generator)
+        tau_w = sample_train_tau(
+            b, shift=model.cfg.fm_shift, num_train_timesteps=model.cfg.fm_train_timesteps, generator=generator
+        )
+        world_kwargs = dict(world_cond=h_world, world_tokens=interpolate(future, eps_w, tau_w), tau_w=tau_w)
+    v_world, v_act = model.mot(
+        z, h_act, interpolate(actions, eps_a, tau_a), tau_a, context_mask=z_mask, **world_kwargs
+    )
+    out = {"action": flow_matching_loss(v_act, actions, eps_a, mask=~batch.get("action_is_pad"))}
+    if model.cfg.world:
+        valid = batch.get(("future", "valid"))[:, None].expand(future.shape[:2])
+        out["world"] = flow_matching_loss(v_world, future, eps_w, mask=valid)
+    else:
+        out["world"] = torch.zeros(())
+    return out
+
+
+def _future_observation(model: CogWAMModel, batch: TensorDictBase) -> torch.Tensor:
+    if model.policy_spec.cameras:  # physical batches carry the future *state* only, so far
+        raise NotImplementedError("the world target for pixel policies needs future frames in the batch")
+    return batch.get(("future", "state"))
+
+
+def semantic_losses(
+    model: CogWAMModel, batch: TensorDictBase, cfg: ObjectiveConfig, generator: torch.Generator | None = None
+) -> dict[str, torch.Tensor]:
+    """``{"decision": CE, "generation": CE}`` on a semantic batch (``DemoDataset.semantic_batch``)."""
+    if not model.cfg.semantic:
+        return {"decision": torch.zeros(()), "generation": torch.zeros(())}
+    _, _, ctx = _context(model, batch)
+    cache = _semantic_cache(model, ctx, batch)  # S_{t-}
+    logits, _ = model.planner.decide(cache)
+    target, valid = batch.get(("target", "decision")), batch.get(("target", "valid"))
+    decision = F.cross_entropy(logits[valid], target[valid]) if valid.any() else logits.sum() * 0.0
+    rows = generation_mask(target, cfg.gen_on_keep, generator)
+    if rows.any():
+        sub = cache.select(rows)
+        gen_ids, gen_len = (
+            batch.get(("target", "generation"))[rows],
+            batch.get(("target", "generation_len"))[rows],
+        )
+        gen_logits = model.planner.teacher_forced_logits(sub, gen_ids, gen_len)
+        generation = generation_loss(gen_logits, gen_ids, gen_len, model.planner.eos_id)
+    else:
+        generation = logits.sum() * 0.0
+    return {"decision": decision, "generation": generation}
+
+
+def total_loss(
+    model: CogWAMModel,
+    physical: TensorDictBase,
+    semantic: TensorDictBase,
+    cfg: ObjectiveConfig,
+    generator: torch.Generator | None = None,
+) -> tuple[torch.Tensor, dict[str, float]]:
+    """``L = L_action + lambda_world L_world + lambda_sem (L_decision + L_generation)`` and its parts."""
+    phys = physical_losses(model, physical, generator)
+    sem = semantic_losses(model, semantic, cfg, generator)
+    loss = (
+        phys["action"]
+        + cfg.lambda_world * phys["world"]
+        + cfg.lambda_sem * (sem["decision"] + sem["generation"])
+    )
+    parts = {k: float(v.detach()) for k, v in {**phys, **sem}.items()}
+    parts["total"] = float(loss.detach())
+    return loss, parts
