@@ -20,6 +20,7 @@ from ..scene import FINGER_RANGE
 
 GRIP_OPEN, GRIP_CLOSED = 1.0, -1.0
 SAFE_Z = 0.16
+GIVE_UP_STEPS = 14  # closing this long without a grasp: open and retry
 
 
 class Expert:
@@ -110,6 +111,29 @@ class Expert:
             d_pos = self.env.arms[arm].desired(self.env.data)[0]
             return self.move(arm, (d_pos[0], d_pos[1], safe_z), yaw, 0.0, grip, speed)
         return self.move(arm, (target[0], target[1], safe_z), yaw, 0.0, grip, speed)
+
+    def closing_step(
+        self, arm: str, point, yaw: float, pitch: float = 0.0, *, tol: float = 0.008, aligned: bool = True
+    ) -> np.ndarray | None:
+        """The closing phase of a top-down grasp at ``point``: keep closing while the fingers close, open
+        and back off after ``GIVE_UP_STEPS`` without a grasp (the caller's state then retries), or start
+        closing once the hand is at the point with an open gripper (and ``aligned``). Returns None when the
+        hand is not there yet: the caller approaches."""
+        point = np.asarray(point, float)
+        if self.closing[arm]:
+            self.closing[arm] += 1
+            if self.closing[arm] > GIVE_UP_STEPS:
+                self.closing[arm] = 0
+                self.on_grasp_give_up(arm)
+                return self.move(arm, point + np.array([0, 0, 0.05]), yaw, pitch, grip=GRIP_OPEN)
+            return self.move(arm, point, yaw, pitch, grip=GRIP_CLOSED)
+        if aligned and self.at(arm, point, tol=tol) and self.opening(arm) > 0.06:
+            self.closing[arm] = 1
+            return self.move(arm, point, yaw, pitch, grip=GRIP_CLOSED)
+        return None
+
+    def on_grasp_give_up(self, arm: str) -> None:  # noqa: B027 - optional hook
+        """Called when a grasp attempt timed out (experts that cache a grasp plan drop it here)."""
 
     def at(self, arm: str, target, tol: float = 0.01) -> bool:
         return bool(np.linalg.norm(self.ee(arm) - np.asarray(target, float)) < tol)

@@ -20,7 +20,6 @@ from ..scene import ARM_BASE_X
 from ..tasks.drawer import BLOCK_HALF, CAB_T, CAB_TOP, FLOOR_Z, LIFT, furniture_rect
 from .base import GRIP_CLOSED, GRIP_OPEN, Expert
 
-GIVE_UP_STEPS = 14  # closing this long without a grasp: open and retry
 RELEASE_STEPS = 8  # opening this long, the hand leaves even if the fingers are not fully open
 OPEN_RELEASE = 0.95  # pull until this opening fraction, then let go
 OPEN_REDO = 0.85  # below this (and not holding the handle) the drawer is opened again
@@ -154,15 +153,9 @@ class DrawerExpert(Expert):
         Close to the arm's own base the hand cannot point straight down there: it tilts its fingertips
         back toward the base (negative pitch) and comes down over the point instead of transiting."""
         pitch = -TILT if base_distance(arm, point) < TILT_BELOW else 0.0
-        if self.closing[arm]:
-            self.closing[arm] += 1
-            if self.closing[arm] > GIVE_UP_STEPS:
-                self.closing[arm] = 0
-                return self.move(arm, point + np.array([0, 0, 0.05]), yaw, pitch, grip=GRIP_OPEN)
-            return self.move(arm, point, yaw, pitch, grip=GRIP_CLOSED)
-        if self.at(arm, point, tol=tol) and self.opening(arm) > 0.06:
-            self.closing[arm] = 1
-            return self.move(arm, point, yaw, pitch, grip=GRIP_CLOSED)
+        action = self.closing_step(arm, point, yaw, pitch, tol=tol)
+        if action is not None:
+            return action
         if pitch == 0.0:
             return self.transit(arm, point, yaw, grip=GRIP_OPEN, safe_z=point[2] + 0.08)
         xy_err = float(np.linalg.norm(self.ee(arm)[:2] - point[:2]))

@@ -17,7 +17,6 @@ from ..layout import ARMS
 from ..tasks.fill_box import BOX_INNER, BOX_OUTER, ITEM_HALF, WALL_TOP, rect_distance, side_arm
 from .base import GRIP_CLOSED, GRIP_OPEN, Expert
 
-GIVE_UP_STEPS = 14  # closing this long without a grasp: open and retry
 HOLD_OPENING = 2 * ITEM_HALF + 0.006  # fingers pressed onto an item: at most this open
 CARRY_Z = 0.15  # pinch height while carrying (item bottom well above the wall top)
 RELEASE_Z = 0.055  # item centre height at release (item bottom 3.5 cm above the floor)
@@ -166,6 +165,9 @@ class FillBoxExpert(Expert):
         wait = np.array([-0.25 if arm == "left" else 0.25, -0.05, CARRY_Z])
         return self.transit(arm, wait, d_yaw, grip=GRIP_CLOSED, safe_z=CARRY_Z, speed=CARRY_SPEED)
 
+    def on_grasp_give_up(self, arm: str) -> None:
+        self.grasp[arm] = None  # re-plan the grasp of the next attempt
+
     def _grasp_yaw_cached(self, arm: str, i: int) -> float:
         pos = self.task.item_pos(i)
         g = self.grasp[arm]
@@ -181,16 +183,9 @@ class FillBoxExpert(Expert):
             return self._escape(arm)
         point = self.task.item_pos(i)
         yaw = self._grasp_yaw_cached(arm, i)
-        if self.closing[arm]:
-            self.closing[arm] += 1
-            if self.closing[arm] > GIVE_UP_STEPS:
-                self.closing[arm] = 0
-                self.grasp[arm] = None
-                return self.move(arm, point + np.array([0, 0, 0.05]), yaw, grip=GRIP_OPEN)
-            return self.move(arm, point, yaw, grip=GRIP_CLOSED)
-        if self.at(arm, point, tol=tol) and self.opening(arm) > 0.06:
-            self.closing[arm] = 1
-            return self.move(arm, point, yaw, grip=GRIP_CLOSED)
+        action = self.closing_step(arm, point, yaw, tol=tol)
+        if action is not None:
+            return action
         return self.transit(arm, point, yaw, grip=GRIP_OPEN, safe_z=point[2] + 0.08)
 
     def _spot(self, arm: str, held: int) -> np.ndarray:

@@ -14,7 +14,6 @@ from .base import GRIP_CLOSED, GRIP_OPEN, Expert, grasp_yaw
 
 TRANSFER = np.array([0.0, 0.0, 0.2])  # block centre during the exchange
 WAIT = {"right": np.array([0.12, 0.0, 0.32]), "left": np.array([-0.2, 0.0, 0.3])}
-GIVE_UP_STEPS = 14  # closing this long without a grasp: open and retry
 PLACE_Z = BLOCK_HALF[2] + 0.006
 LEFT_REACH_X = 0.08  # a block lying beyond this x is picked by the right arm
 
@@ -73,15 +72,9 @@ class HandoverExpert(Expert):
     # -- behaviours --------------------------------------------------------------------------------
     def _grasp(self, arm: str, point: np.ndarray, yaw: float, tol: float = 0.008) -> np.ndarray:
         """Approach ``point`` from above with an open gripper, close, wait; retry if the grasp missed."""
-        if self.closing[arm]:
-            self.closing[arm] += 1
-            if self.closing[arm] > GIVE_UP_STEPS:
-                self.closing[arm] = 0
-                return self.move(arm, point + np.array([0, 0, 0.05]), yaw, grip=GRIP_OPEN)
-            return self.move(arm, point, yaw, grip=GRIP_CLOSED)
-        if self.at(arm, point, tol=tol) and self.opening(arm) > 0.06:
-            self.closing[arm] = 1
-            return self.move(arm, point, yaw, grip=GRIP_CLOSED)
+        action = self.closing_step(arm, point, yaw, tol=tol)
+        if action is not None:
+            return action
         return self.transit(arm, point, yaw, grip=GRIP_OPEN, safe_z=point[2] + 0.08)
 
     def _bring_and_take(self, block: np.ndarray, yaw: float, holder: str) -> dict[str, np.ndarray]:

@@ -23,7 +23,6 @@ from ..layout import ARMS
 from ..tasks.stack import HALF, other_arm
 from .base import GRIP_CLOSED, GRIP_OPEN, Expert
 
-GIVE_UP_STEPS = 14  # closing this long without a grasp: open and retry
 RELEASE_WAIT = 10  # at most this many steps of opening in place before moving off a touched block
 REACH_X = 0.1  # the left arm reaches blocks at x <= REACH_X, the right arm at x >= -REACH_X
 REACH_FAR_X = 0.42
@@ -267,16 +266,10 @@ class StackExpert(Expert):
         """Approach the cube from above with an open gripper, close, wait; retry if the grasp missed."""
         point = self.task.pos(block)
         yaw = self._grip_yaw(arm, block)
-        if self.closing[arm]:
-            self.closing[arm] += 1
-            if self.closing[arm] > GIVE_UP_STEPS:
-                self.closing[arm] = 0
-                return self.move(arm, point + np.array([0, 0, 0.05]), yaw, grip=GRIP_OPEN)
-            return self.move(arm, point, yaw, grip=GRIP_CLOSED)
         yaw_err = abs(half_turn(self.env.arms[arm].ee_euler(self.env.data)[0] - yaw))
-        if self.at(arm, point, tol=tol) and self.opening(arm) > 0.06 and yaw_err < YAW_TOL:
-            self.closing[arm] = 1
-            return self.move(arm, point, yaw, grip=GRIP_CLOSED)
+        action = self.closing_step(arm, point, yaw, tol=tol, aligned=yaw_err < YAW_TOL)
+        if action is not None:
+            return action
         if self._releasing(arm) and not self.env.touched_by(arm, self.task.geom(block)):
             return self.hold(arm, GRIP_OPEN)
         if yaw_err > 2 * YAW_TOL and self.ee(arm)[2] > point[2] + 0.035:
