@@ -132,6 +132,7 @@ class DemoDataset:
         replan_interval: spacing of decision points.
         update_share_band: allowed ``[low, high]`` UPDATE share over valid decision points.
         allow_update_share: load even when the share is outside the band (explicit override).
+        tasks: keep only these tasks' episodes (None = every task of the dataset).
     """
 
     def __init__(
@@ -143,6 +144,7 @@ class DemoDataset:
         replan_interval: int = 10,
         update_share_band: tuple[float, float] = (0.05, 0.95),
         allow_update_share: bool = False,
+        tasks: list[str] | tuple[str, ...] | None = None,
     ) -> None:
         self.path = Path(path)
         meta_path = self.path / "metadata.json"
@@ -166,8 +168,16 @@ class DemoDataset:
         td = load_shards(self.path, self.meta)
         frame_split = _frame_split(self.meta, len(td))
         keep = np.ones(len(td), bool) if split == "all" else frame_split == split
+        frame_tasks = _frame_tasks(self.meta, len(td))
+        if tasks:
+            present = sorted(set(frame_tasks.tolist()))
+            missing = sorted(set(tasks) - set(present))
+            if missing:
+                raise ValueError(f"{self.path} holds no episodes of {missing}; it has {present}")
+            keep &= np.isin(frame_tasks, list(tasks))
         if not keep.any():
             raise ValueError(f"{self.path} has no frames in split {split!r}")
+        self.tasks = sorted(set(frame_tasks[keep].tolist()))
         labels, valid = frame_decision_labels(td, offset)  # on whole episodes, before selecting
         self.td = td[torch.from_numpy(keep)]
         self.labels, self.valid = labels[torch.from_numpy(keep)], valid[torch.from_numpy(keep)]
@@ -179,6 +189,47 @@ class DemoDataset:
         self.ep_start, self.ep_end = starts[ep_of], ends[ep_of]
         self._build_pools()
         self._check_update_share(update_share_band, allow_update_share)
+
+    @classmethod
+    def concat(cls, datasets: list[DemoDataset]) -> DemoDataset:
+        """One dataset over several (e.g. ``data=[DIR, ...]``): frames concatenated, pools rebuilt.
+
+        The parts must share the vocabulary, the label offset and the replanning interval.
+        """
+        if not datasets:
+            raise ValueError("concat needs at least one dataset")
+        if len(datasets) == 1:
+            return datasets[0]
+        first = datasets[0]
+        for d in datasets[1:]:
+            if d.tokenizer.hash != first.tokenizer.hash:
+                raise ValueError(
+                    f"{d.path} and {first.path} use different vocabularies; generate them with one tokenizer"
+                )
+            if (d.offset, d.replan_interval) != (first.offset, first.replan_interval):
+                raise ValueError(f"{d.path} and {first.path} differ in offset or replan_interval")
+        out = cls.__new__(cls)
+        out.path = Path("+".join(str(d.path) for d in datasets))
+        out.meta = {"parts": [d.meta for d in datasets], "stats": first.meta.get("stats")}
+        out.tokenizer, out.offset, out.replan_interval = first.tokenizer, first.offset, first.replan_interval
+        out.tasks = sorted({t for d in datasets for t in d.tasks})
+        out.td = torch.cat([d.td for d in datasets])
+        out.labels = torch.cat([d.labels for d in datasets])
+        out.valid = torch.cat([d.valid for d in datasets])
+        shifts, base = [], 0
+        for d in datasets:
+            shifts.append(base)
+            base += len(d)
+        out.ep_start = torch.cat([d.ep_start + s for d, s in zip(datasets, shifts, strict=True)])
+        out.ep_end = torch.cat([d.ep_end + s for d, s in zip(datasets, shifts, strict=True)])
+        out._build_pools()
+        return out
+
+    def state_stats(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(mean, std)`` ``[state_dim]`` of the state over this split's frames (the encoder's input
+        normalisation; it travels with the checkpoint as encoder buffers)."""
+        state = self.td.get(keys.STATE).double()
+        return state.mean(0).float(), state.std(0).clamp_min(1e-6).float()
 
     # -- sizes and guard ---------------------------------------------------------------------------
     def __len__(self) -> int:
@@ -238,8 +289,9 @@ class DemoDataset:
         observation ``future_stride`` frames ahead (the world branch's target).
 
         Returns keys: the observation keys, ``keys.ACTION`` ``[B, H, 12]``, ``"action_is_pad"`` ``[B, H]``,
-        ``("future", "state")`` ``[B, 304]``, ``("future", "valid")`` ``[B]``, and the annotated semantic
-        state at the frame (``keys.SEM_*``).
+        ``("future", "state")`` ``[B, 304]``, ``("future", "valid")`` ``[B]``, the annotated semantic
+        state at the frame (``keys.SEM_*``) and the frame ``"index"`` ``[B]`` (for
+        :meth:`previous_state`).
         """
         spec = spec or BatchSpec()
         idx = torch.randint(len(self.td), (batch_size,), generator=generator)
@@ -256,6 +308,22 @@ class DemoDataset:
         out.set(("future", "state"), self.td.get(keys.STATE)[torch.minimum(fut, self.ep_end[idx] - 1)])
         out.set(("future", "valid"), fut_ok)
         self._set_annotated(out, idx)
+        out.set("index", idx)
+        return out
+
+    def previous_state(self, idx: torch.Tensor) -> TensorDict:
+        """The annotated previous semantic state ``S_{t-}`` of frames ``idx`` (the annotation ``offset``
+        frames earlier; the reset state for ``t < offset``) under the ``keys.SEM_*`` keys."""
+        out = TensorDict({}, batch_size=[len(idx)])
+        prev_c = (idx - self.offset).clamp_min(0)
+        fresh = self.td.get("frame")[idx] < self.offset
+        reset = self._reset_ids()
+        for key, src in ((keys.SEM_MEMORY, ("text", "complete")), (keys.SEM_SUBTASK, ("text", "subtask"))):
+            ids = self.td.get(src)[prev_c].clone()
+            lens = self.td.get((src[0], src[1] + "_len"))[prev_c].clone()
+            ids[fresh], lens[fresh] = reset[key]
+            out.set(key, ids)
+            out.set((key[0], key[1] + "_len"), lens)
         return out
 
     def _set_annotated(self, out: TensorDict, idx: torch.Tensor) -> None:
@@ -280,18 +348,17 @@ class DemoDataset:
             pick = pool[torch.randint(len(pool), (count,), generator=generator)]
             chosen.append(pick)
             pool_ids.append(torch.full((count,), p))
-        idx = torch.cat(chosen)
+        out = self.semantic_at(torch.cat(chosen))
+        out.set(("target", "pool"), torch.cat(pool_ids))
+        return out
+
+    def semantic_at(self, idx: torch.Tensor) -> TensorDict:
+        """The semantic-batch keys of :meth:`semantic_batch` (without ``("target", "pool")``) at frames
+        ``idx`` (validation walks every decision point with it)."""
         out = self._observation(idx)
-        prev = idx - self.offset
+        out.update(self.previous_state(idx))
+        prev_c = (idx - self.offset).clamp_min(0)
         fresh = self.td.get("frame")[idx] < self.offset
-        prev_c = prev.clamp_min(0)
-        reset = self._reset_ids()
-        for key, src in ((keys.SEM_MEMORY, ("text", "complete")), (keys.SEM_SUBTASK, ("text", "subtask"))):
-            ids = self.td.get(src)[prev_c].clone()
-            lens = self.td.get((src[0], src[1] + "_len"))[prev_c].clone()
-            ids[fresh], lens[fresh] = reset[key]
-            out.set(key, ids)
-            out.set((key[0], key[1] + "_len"), lens)
         out.set(("target", "decision"), self.labels[idx])
         out.set(("target", "valid"), self.valid[idx])
         gen = [
@@ -300,7 +367,6 @@ class DemoDataset:
         ]
         out.set(("target", "generation"), torch.stack([g[0] for g in gen]))
         out.set(("target", "generation_len"), torch.stack([g[1] for g in gen]))
-        out.set(("target", "pool"), torch.cat(pool_ids))
         return out
 
     def _reset_ids(self) -> dict:

@@ -34,10 +34,10 @@ from .checkpoint import load_checkpoint, save_checkpoint
 from .encoders import VisualEncoder
 from .flow_matching import euler_sample
 from .gates import EventGate, Gate, GateInput, parse_gate
-from .labels import memory_text, parse_generation, parse_memory_text
+from .labels import memory_text
 from .model_config import ModelConfig
 from .planner import Planner
-from .semantic_state import make_tensordict_primer, write_update
+from .semantic_state import apply_generations, make_tensordict_primer, write_update
 from .spec import PolicySpec
 from .teacher import RandomTeacher, StateTeacher, load_teacher
 from .tokenizer import Tokenizer
@@ -215,32 +215,8 @@ class CogWAMPolicy(TensorDictModuleBase):
             subtask_len[rows] = td.get(keys.TRUE_SUBTASK_LEN)[rows]
             return (memory, memory_len, subtask, subtask_len), n_tokens, n_trunc, n_fail
         ids, lengths = self.model.planner.generate(cache, rows=update.to(cache_device(cache)))
-        ids, lengths = ids.cpu(), lengths.cpu()
-        for j, row in enumerate(rows.tolist()):
-            n_tokens[row] = lengths[j]
-            text = self.tokenizer.decode(ids[j].tolist())
-            parsed = parse_generation(text)
-            if parsed is None:
-                n_fail[row] = 1
-                continue
-            increment, new_subtask = parsed
-            try:
-                prev = parse_memory_text(self.tokenizer.decode(memory[row, : memory_len[row]].tolist()))
-                items, dropped = prev + increment, 0
-                while True:
-                    enc = self.tokenizer.encode(memory_text(items))
-                    if len(enc) <= keys.MEMORY_LEN or not items:
-                        break
-                    items, dropped = items[1:], dropped + 1  # drop the oldest item
-                m_ids, m_len = self.tokenizer.encode_padded(memory_text(items), keys.MEMORY_LEN)
-                s_ids, s_len = self.tokenizer.encode_padded(new_subtask, keys.SUBTASK_LEN)
-            except ValueError:  # an item or subtask the vocabulary or the padded length cannot hold
-                n_fail[row] = 1
-                continue
-            memory[row], memory_len[row] = torch.as_tensor(m_ids), m_len
-            subtask[row], subtask_len[row] = torch.as_tensor(s_ids), s_len
-            n_trunc[row] = dropped
-        return (memory, memory_len, subtask, subtask_len), n_tokens, n_trunc, n_fail
+        sem_prev = (memory, memory_len, subtask, subtask_len)
+        return apply_generations(self.tokenizer, rows, ids, lengths, sem_prev)
 
     def _count(self, td, update, n_tokens, n_trunc, n_fail) -> None:
         generated = update & ~torch.tensor(self.gate.writes_truth)

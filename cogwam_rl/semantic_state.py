@@ -129,3 +129,59 @@ def decode_state(td: TensorDictBase, tokenizer: Tokenizer) -> list[tuple[str, st
             )
         )
     return out
+
+
+def apply_generations(
+    tokenizer: Tokenizer,
+    rows: torch.Tensor,
+    gen_ids: torch.Tensor,
+    gen_lens: torch.Tensor,
+    state: tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor],
+) -> tuple[tuple[torch.Tensor, ...], torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Turns generated ``Memory Add: ... Current Subtask: ...`` outputs into new semantic states.
+
+    ``S_t = (m_{t-} + increment, subtask)`` for each generating row (paper Sec. 3.2). An unparsable output,
+    or an item or subtask the vocabulary or the padded length cannot hold, keeps ``S_{t-}`` and counts a
+    parse failure; a memory too long for ``MEMORY_LEN`` drops its oldest items and counts them. Used by the
+    policy at inference and by scheduled sampling at training, so both see the same states.
+
+    Args:
+        tokenizer: the planner's vocabulary.
+        rows: ``[R]`` int64 indices of the rows that generated.
+        gen_ids / gen_lens: ``[R, L]`` generated ids (padded with ``<pad>``) and ``[R]`` decoded token
+            counts (reported as ``n_tokens``), in ``rows`` order.
+        state: ``(memory [B, Lm], memory_len [B], subtask [B, Ls], subtask_len [B])`` = ``S_{t-}``.
+
+    Returns:
+        ``((memory, memory_len, subtask, subtask_len), n_tokens [B], n_truncated [B], n_parse_fail [B])``;
+        new tensors (CPU), the input is not modified; rows not in ``rows`` keep ``S_{t-}``.
+    """
+    from .labels import memory_text, parse_generation, parse_memory_text
+
+    memory, memory_len, subtask, subtask_len = (x.detach().clone().cpu() for x in state)
+    b = memory.shape[0]
+    n_tokens = torch.zeros(b, dtype=torch.int64)
+    n_trunc = torch.zeros(b, dtype=torch.int64)
+    n_fail = torch.zeros(b, dtype=torch.int64)
+    gen_ids, gen_lens = gen_ids.cpu(), gen_lens.cpu()
+    for j, row in enumerate(rows.tolist()):
+        n_tokens[row] = gen_lens[j]
+        parsed = parse_generation(tokenizer.decode(gen_ids[j].tolist()))  # pads are skipped
+        if parsed is None:
+            n_fail[row] = 1
+            continue
+        increment, new_subtask = parsed
+        try:
+            prev = parse_memory_text(tokenizer.decode(memory[row, : memory_len[row]].tolist()))
+            items, dropped = prev + increment, 0
+            while len(tokenizer.encode(memory_text(items))) > keys.MEMORY_LEN and items:
+                items, dropped = items[1:], dropped + 1  # drop the oldest item
+            m_ids, m_len = tokenizer.encode_padded(memory_text(items), keys.MEMORY_LEN)
+            s_ids, s_len = tokenizer.encode_padded(new_subtask, keys.SUBTASK_LEN)
+        except ValueError:
+            n_fail[row] = 1
+            continue
+        memory[row], memory_len[row] = torch.as_tensor(m_ids), m_len
+        subtask[row], subtask_len[row] = torch.as_tensor(s_ids), s_len
+        n_trunc[row] = dropped
+    return (memory, memory_len, subtask, subtask_len), n_tokens, n_trunc, n_fail
