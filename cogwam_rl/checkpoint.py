@@ -50,8 +50,18 @@ def save_checkpoint(
     *,
     gate: str = "event",
     extra: dict[str, Any] | None = None,
+    extra_tensors: dict[str, dict[str, torch.Tensor]] | None = None,
+    extra_json: dict[str, Any] | None = None,
 ) -> Path:
-    """Writes a checkpoint folder atomically (replacing an existing one)."""
+    """Writes a checkpoint folder atomically (replacing an existing one).
+
+    Args:
+        extra: metadata stored in ``policy.json`` under ``"extra"`` (JSON-able).
+        extra_tensors: more safetensors files, ``{stem: tensors}`` -> ``<stem>.safetensors`` (a trainer
+            writes its optimizer moments and RNG states here).
+        extra_json: more JSON files, ``{stem: data}`` -> ``<stem>.json``; written last, so a folder
+            holding them is complete.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
@@ -67,6 +77,13 @@ def save_checkpoint(
         }
         (tmp / META).write_text(json.dumps(meta, indent=2))
         tokenizer.save(tmp / TOKENIZER)
+        for stem, tensors in (extra_tensors or {}).items():
+            save_file(
+                {k: v.detach().cpu().contiguous() for k, v in tensors.items()},
+                str(tmp / f"{stem}.safetensors"),
+            )
+        for stem, data in (extra_json or {}).items():
+            (tmp / f"{stem}.json").write_text(json.dumps(data, indent=2))
         old = path.with_name(f".{path.name}.old")
         if path.exists():
             shutil.rmtree(old, ignore_errors=True)
@@ -79,17 +96,52 @@ def save_checkpoint(
     return path
 
 
+def load_extra(path: str | os.PathLike, stem: str) -> tuple[dict[str, torch.Tensor], dict]:
+    """``(tensors, data)`` of ``<stem>.safetensors`` / ``<stem>.json`` in a checkpoint folder (either may be
+    absent: empty)."""
+    folder = Path(path)
+    tensors = (
+        load_file(str(folder / f"{stem}.safetensors")) if (folder / f"{stem}.safetensors").is_file() else {}
+    )
+    meta_file = folder / f"{stem}.json"
+    data = json.loads(meta_file.read_text()) if meta_file.is_file() else {}
+    return tensors, data
+
+
 def load_checkpoint(
     path: str | os.PathLike,
 ) -> tuple[dict[str, torch.Tensor], ModelConfig, PolicySpec, Tokenizer, dict]:
-    """``(state_dict, model config, spec, tokenizer, metadata)`` of a checkpoint folder or run."""
+    """``(state_dict, model config, spec, tokenizer, metadata)`` of a checkpoint folder or run.
+
+    Raises:
+        FileNotFoundError: no checkpoint there, or a file of it is missing.
+        ValueError: a file is corrupt (truncated, not JSON, not safetensors) or the pieces do not match;
+            the message names the file.
+    """
     folder = resolve(path)
-    meta = json.loads((folder / META).read_text())
-    if meta.get("format") != FORMAT:
-        raise ValueError(f"{folder}: unknown checkpoint format {meta.get('format')!r}, expected {FORMAT!r}")
-    tokenizer = Tokenizer.load(folder / TOKENIZER)
-    spec = PolicySpec.from_dict(meta["spec"])
+    for name in (WEIGHTS, TOKENIZER):
+        if not (folder / name).is_file():
+            raise FileNotFoundError(f"{folder}: checkpoint file {name} is missing")
+    try:
+        meta = json.loads((folder / META).read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise ValueError(f"{folder / META} is corrupt (not JSON: {err})") from None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        got = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
+        raise ValueError(f"{folder}: unknown checkpoint format {got!r}, expected {FORMAT!r}")
+    try:
+        tokenizer = Tokenizer.load(folder / TOKENIZER)
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError) as err:
+        raise ValueError(f"{folder / TOKENIZER} is corrupt ({type(err).__name__}: {err})") from None
+    try:
+        spec = PolicySpec.from_dict(meta["spec"])
+        cfg = ModelConfig(**meta["model"])
+    except (KeyError, TypeError) as err:
+        raise ValueError(f"{folder / META}: model or spec entry is malformed ({err})") from None
     if spec.vocab_hash and spec.vocab_hash != tokenizer.hash:
         raise ValueError(f"{folder}: tokenizer.json does not match the vocabulary the model was built with")
-    cfg = ModelConfig(**meta["model"])
-    return load_file(str(folder / WEIGHTS)), cfg, spec, tokenizer, meta
+    try:
+        weights = load_file(str(folder / WEIGHTS))
+    except Exception as err:  # safetensors raises its own error type for truncated or garbled files
+        raise ValueError(f"{folder / WEIGHTS} is corrupt ({type(err).__name__}: {err})") from None
+    return weights, cfg, spec, tokenizer, meta

@@ -89,6 +89,12 @@ def _demos(overrides: list[str], progress: bool) -> None:
     print(f"\nwritten: {cfg.out}")
 
 
+def _pretrain(overrides: list[str], progress: bool) -> None:
+    from cogwam_rl.algos.bc import PretrainConfig, train
+
+    train(compose("pretrain", overrides, PretrainConfig), progress=progress)
+
+
 def _quickstart(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.algos.quickstart import QuickstartConfig, run
 
@@ -105,6 +111,9 @@ COMMANDS: dict[str, Command] = {
     "teacher": Command("teacher", "pretrain the frozen pixel teacher on rendered frames", _teacher),
     "experts": Command("experts", "expert success from reset and perturbed states; random policy", _experts),
     "demos": Command("demos", "scripted-expert demonstrations with semantic labels (TED layout)", _demos),
+    "pretrain": Command(
+        "pretrain", "imitation pretraining of the CogWAM policy on demonstrations", _pretrain
+    ),
     "quickstart": Command("quickstart", "the main job (make quickstart)", _quickstart),
 }
 
@@ -181,6 +190,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _schemas() -> dict[str, type]:
+    from cogwam_rl.algos.bc import PretrainConfig
     from cogwam_rl.algos.bench_policy import BenchPolicyConfig
     from cogwam_rl.algos.quickstart import QuickstartConfig
     from cogwam_rl.algos.teacher import TeacherConfig
@@ -199,6 +209,7 @@ def _schemas() -> dict[str, type]:
         "demos": DemosConfig,
         "bench_policy": BenchPolicyConfig,
         "teacher": TeacherConfig,
+        "pretrain": PretrainConfig,
     }
 
 

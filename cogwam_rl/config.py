@@ -52,6 +52,7 @@ def compose(name: str, overrides: list[str], schema: type[T]) -> T:
             raise ConfigError(
                 f"override {item!r} is not key=value; valid keys: {', '.join(field_names(schema))}"
             )
+    overrides = [_force(item, schema, folder) for item in overrides]
     try:
         with initialize_config_dir(config_dir=str(folder), version_base="1.3", job_name=f"cogwam-rl-{name}"):
             cfg = hydra_compose(config_name=name, overrides=list(overrides))
@@ -67,6 +68,36 @@ def compose(name: str, overrides: list[str], schema: type[T]) -> T:
     except OmegaConfBaseException as err:
         msg = str(err).splitlines()[0]
         raise ConfigError(f"{name}: {msg}; valid keys: {', '.join(field_names(schema))}") from None
+
+
+def _schema_has(schema: type, dotted: str) -> bool:
+    """Whether ``a.b.c`` names a field of the (nested) dataclass ``schema``."""
+    node: Any = schema
+    for part in dotted.split("."):
+        if not dataclasses.is_dataclass(node):
+            return False
+        fields = {f.name: f for f in dataclasses.fields(node)}
+        if part not in fields:
+            return False
+        node = fields[part].type
+        if isinstance(node, str):  # postponed annotations: resolve through the default value
+            default = (
+                fields[part].default_factory
+                if fields[part].default_factory is not dataclasses.MISSING
+                else None
+            )
+            node = type(default()) if default is not None else None
+    return True
+
+
+def _force(item: str, schema: type, folder: Path) -> str:
+    """``key=value`` -> ``++key=value`` for a schema field the YAML file leaves out (e.g.
+    ``model.semantic=false`` when ``configs/model/small.yaml`` only lists sizes), so that every schema
+    field can be overridden. Config-group choices (``model=tiny``) and prefixed overrides stay as they are."""
+    key = item.split("=", 1)[0]
+    if key[:1] in "+~" or (("." not in key) and (folder / key).is_dir()):
+        return item
+    return f"++{item}" if _schema_has(schema, key) else item
 
 
 def to_yaml(cfg: Any) -> str:

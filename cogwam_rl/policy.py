@@ -326,7 +326,10 @@ def load_policy(
     """
     state, cfg, spec, tokenizer, meta = load_checkpoint(path)
     net = CogWAMModel(cfg, spec, load_teacher_file=False)  # the teacher's weights are in the state dict
-    missing, unexpected = net.load_state_dict(state, strict=False)
+    try:
+        missing, unexpected = net.load_state_dict(state, strict=False)
+    except RuntimeError as err:  # shape mismatches
+        raise ValueError(f"checkpoint {path} does not fit its model config: {err}") from None
     if missing or unexpected:
         raise ValueError(
             f"checkpoint {path} does not fit its model: missing {missing}, unexpected {unexpected}"

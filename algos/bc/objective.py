@@ -44,7 +44,8 @@ def _images(model: CogWAMModel, batch: TensorDictBase) -> dict[str, torch.Tensor
     return {c: batch.get(keys.image_key(c)) for c in cams} if cams else None
 
 
-def _context(model: CogWAMModel, batch: TensorDictBase):
+def encode_inputs(model: CogWAMModel, batch: TensorDictBase):
+    """``(Z_t, its mask, the [Z_t | instruction] planner cache)`` of a batch."""
     z, z_mask = model.encoder(batch.get(keys.STATE), _images(model, batch))
     ctx = model.planner.encode_context(
         z, z_mask, batch.get(keys.INSTRUCTION), batch.get(keys.INSTRUCTION_LEN_KEY)
@@ -52,7 +53,8 @@ def _context(model: CogWAMModel, batch: TensorDictBase):
     return z, z_mask, ctx
 
 
-def _semantic_cache(model: CogWAMModel, ctx, batch: TensorDictBase):
+def semantic_cache(model: CogWAMModel, ctx, batch: TensorDictBase):
+    """The context extended with the batch's ``keys.SEM_*`` (the context itself without a Semantic State)."""
     if not model.cfg.semantic:
         return ctx
     return model.planner.extend(
@@ -68,8 +70,8 @@ def physical_losses(
     model: CogWAMModel, batch: TensorDictBase, generator: torch.Generator | None = None
 ) -> dict[str, torch.Tensor]:
     """``{"action": L_action, "world": L_world}`` on a physical batch (``DemoDataset.physical_batch``)."""
-    z, z_mask, ctx = _context(model, batch)
-    h_world, h_act = model.planner.queries(_semantic_cache(model, ctx, batch))
+    z, z_mask, ctx = encode_inputs(model, batch)
+    h_world, h_act = model.planner.queries(semantic_cache(model, ctx, batch))
     b = z.shape[0]
     actions = batch.get(keys.ACTION)
     eps_a = torch.randn(actions.shape, generator=generator)
@@ -108,8 +110,8 @@ def semantic_losses(
     """``{"decision": CE, "generation": CE}`` on a semantic batch (``DemoDataset.semantic_batch``)."""
     if not model.cfg.semantic:
         return {"decision": torch.zeros(()), "generation": torch.zeros(())}
-    _, _, ctx = _context(model, batch)
-    cache = _semantic_cache(model, ctx, batch)  # S_{t-}
+    _, _, ctx = encode_inputs(model, batch)
+    cache = semantic_cache(model, ctx, batch)  # S_{t-}
     logits, _ = model.planner.decide(cache)
     target, valid = batch.get(("target", "decision")), batch.get(("target", "valid"))
     decision = F.cross_entropy(logits[valid], target[valid]) if valid.any() else logits.sum() * 0.0
@@ -145,3 +147,20 @@ def total_loss(
     parts = {k: float(v.detach()) for k, v in {**phys, **sem}.items()}
     parts["total"] = float(loss.detach())
     return loss, parts
+
+
+def trim_padding(batch: TensorDictBase) -> TensorDictBase:
+    """Cuts the padded token columns no row of the batch uses (instruction, memory, subtask), in place.
+
+    Exact: planner positions count real tokens only and padding is never a key, so the outputs do not
+    change; the planner just runs fewer columns (the memory is padded to 96 ids, rarely over 30 used).
+    """
+    for ids_key, len_key in (
+        (keys.INSTRUCTION, keys.INSTRUCTION_LEN_KEY),
+        (keys.SEM_MEMORY, keys.SEM_MEMORY_LEN),
+        (keys.SEM_SUBTASK, keys.SEM_SUBTASK_LEN),
+    ):
+        if ids_key in batch.keys(True, True):
+            width = max(1, int(batch.get(len_key).max()))
+            batch.set(ids_key, batch.get(ids_key)[:, :width].contiguous())
+    return batch

@@ -1,0 +1,95 @@
+"""Configuration of ``cogwam-rl pretrain`` (``configs/pretrain.yaml``; the model group is
+``configs/model/*.yaml``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from cogwam_rl.model_config import ModelConfig
+
+from .objective import ObjectiveConfig
+from .schedule import PAPER_RHO
+from .validate import ValidationConfig
+
+
+@dataclass
+class OptimConfig:
+    """AdamW as the paper (App. B): betas (0.9, 0.95), eps 1e-8, weight decay 1e-8, global-norm clipping
+    1.0, cosine schedule with warmup and a floor; one learning rate per part.
+
+    The paper fine-tunes a *pretrained* VLM backbone at 1e-5 and the fresh queries and action model at
+    1e-4. Here every part starts from scratch and runs far fewer steps (thousands, not 50k), so the
+    defaults are higher and equal for planner and queries; the ratio stays configurable.
+
+    Attributes:
+        lr_planner: visual encoder + planner trunk (the VLM's role) and its heads.
+        lr_queries: the WORLD / ACTION (or shared) queries.
+        lr_world_action: the world-action MoT.
+        warmup_steps: linear warmup (paper: 2,000 of 50,000 = 4%); capped at a tenth of the run.
+        lr_floor: the learning rate at the end of the cosine (paper: 5e-7), the same for every part.
+    """
+
+    lr_planner: float = 5e-4
+    lr_queries: float = 5e-4
+    lr_world_action: float = 5e-4
+    betas: list[float] = field(default_factory=lambda: [0.9, 0.95])
+    eps: float = 1e-8
+    weight_decay: float = 1e-8
+    warmup_steps: int = 200
+    lr_floor: float = 5e-7
+    clip_norm: float = 1.0
+
+
+@dataclass
+class PretrainConfig:
+    """Attributes:
+    name: run name; ``out`` defaults to ``runs/<name>``.
+    data: dataset folders of ``cogwam-rl demos`` (concatenated); empty = generate demonstrations of
+        ``tasks`` x ``variants`` with ``demo_episodes`` each into ``data/demos-<tasks>-<variants>-<n>``
+        (resumable, reused when complete).
+    tasks: train on these tasks (empty = every task of the data; all tasks when generating).
+    variants / demo_episodes / demo_noise: what to generate when ``data`` is empty.
+    model: the model group (``model=small``, ``model.semantic=false``, ...).
+    steps: optimisation steps.
+    batch_size: physical batch (frames).
+    semantic_counts: semantic batch, UPDATE / hard KEEP / random KEEP (paper: 2 / 2 / 2).
+    future_stride: frames to the world target (paper: 16).
+    objective: the loss weights (``lambda_world``, ``lambda_sem``, ``gen_on_keep``).
+    optim: optimiser and learning-rate schedule.
+    rho: scheduled-sampling ramp, ``[[progress, rho], ...]`` (paper: 0 until 60%, 0.2 at 80%, 0.5 at 100%);
+        ``[]`` turns it off.
+    ss_mode: ``greedy`` (what inference produces) or ``teacher_forced`` (a cheaper approximation).
+    val: validation on the held-out episodes.
+    log_every / checkpoint_every: steps between log lines and resumable checkpoints.
+    keep_checkpoints: ``checkpoints/step_<N>`` folders kept (oldest deleted first).
+    logger: ``csv``, ``tensorboard`` or ``wandb`` (a TorchRL logger), or ``""`` for none.
+    out: run folder (default ``runs/<name>``).
+    resume: continue the run in ``out`` from its last complete checkpoint.
+    seed: initialisation, batch and noise seed.
+    threads: torch threads (0 = torch's default).
+    """
+
+    name: str = "pretrain"
+    data: list[str] = field(default_factory=list)
+    tasks: list[str] = field(default_factory=list)
+    variants: list[str] = field(default_factory=lambda: ["std"])
+    demo_episodes: int = 100
+    demo_noise: float = 0.0
+    model: ModelConfig = field(default_factory=ModelConfig)
+    steps: int = 2000
+    batch_size: int = 32
+    semantic_counts: list[int] = field(default_factory=lambda: [2, 2, 2])
+    future_stride: int = 16
+    objective: ObjectiveConfig = field(default_factory=ObjectiveConfig)
+    optim: OptimConfig = field(default_factory=OptimConfig)
+    rho: list[list[float]] = field(default_factory=lambda: [list(p) for p in PAPER_RHO])
+    ss_mode: str = "greedy"
+    val: ValidationConfig = field(default_factory=ValidationConfig)
+    log_every: int = 25
+    checkpoint_every: int = 500
+    keep_checkpoints: int = 2
+    logger: str = "csv"
+    out: str = ""
+    resume: bool = False
+    seed: int = 0
+    threads: int = 0

@@ -1,0 +1,373 @@
+"""``cogwam-rl pretrain``: imitation pretraining of the CogWAM policy (paper Sec. 3.5, App. B-C).
+
+One step = a physical batch over frames and a semantic batch from the boundary-aware sampler, the joint
+loss ``L_action + lambda_world L_world + lambda_sem L_sem``, AdamW with a clipped global norm. A share
+``rho_k`` of the physical batch is conditioned on the planner's own predicted Semantic State
+(``sampling.py``). The run folder holds::
+
+    config.yaml            the composed config
+    scalars/ (csv), tb     TorchRL logger output          history.jsonl   every logged row (plots)
+    plots/training.png     losses, validation, schedules  summary.json    the final figures
+    checkpoints/step_<N>/  model + optimizer + RNG states (resumable), the newest ``keep_checkpoints``
+    checkpoint/            the latest complete model (``load_policy(run)``), without optimizer state
+
+Every folder is written under a temporary name and renamed, so a SIGKILL loses at most the steps since
+the last checkpoint; ``resume=true`` continues from it at the same schedule position and RNG state.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import time
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import torch
+from torch import nn
+
+from cogwam_rl.atomic import write_text_atomic
+from cogwam_rl.checkpoint import load_extra, save_checkpoint
+from cogwam_rl.config import to_yaml
+from cogwam_rl.dataset import BatchSpec, DemoDataset
+from cogwam_rl.policy import CogWAMModel
+from cogwam_rl.spec import PolicySpec
+
+from .config import PretrainConfig
+from .objective import total_loss, trim_padding
+from .plots import plot_training
+from .sampling import MODES, condition_on_predictions
+from .schedule import check_points, lr_factor, rho_at
+from .validate import validate
+
+TRAINER = "trainer"  # trainer.safetensors / trainer.json inside checkpoints/step_<N>
+GROUPS = ("planner", "queries", "world_action")
+
+
+# -- data --------------------------------------------------------------------------------------------
+def dataset_folders(cfg: PretrainConfig, progress: bool = True) -> list[Path]:
+    """The dataset folders of a run: ``cfg.data``, or demonstrations generated (and reused) for it."""
+    if cfg.data:
+        return [Path(p) for p in cfg.data]
+    from cogwam_rl.envs import list_tasks
+    from cogwam_rl.envs.demos import DemosConfig, make_demos
+
+    tasks = list(cfg.tasks) or list_tasks()
+    tag = "all" if not cfg.tasks else "-".join(sorted(tasks))
+    noise = f"-noise{cfg.demo_noise:g}" if cfg.demo_noise else ""
+    out = Path("data") / f"demos-{tag}-{'-'.join(cfg.variants)}-{cfg.demo_episodes}{noise}"
+    if (
+        not (out / "metadata.json").is_file()
+        or not json.loads((out / "metadata.json").read_text())["complete"]
+    ):
+        print(f"pretrain: generating {cfg.demo_episodes} demonstrations per task and variant into {out}")
+        demos = DemosConfig(
+            tasks=tasks,
+            variants=list(cfg.variants),
+            episodes=cfg.demo_episodes,
+            noise_std=cfg.demo_noise,
+            out=str(out),
+        )
+        make_demos(demos, progress=progress)
+    return [out]
+
+
+def load_data(cfg: PretrainConfig, progress: bool = True) -> tuple[DemoDataset, DemoDataset | None]:
+    """``(train, val)`` over every folder, restricted to ``cfg.tasks``; ``val`` is None when no held-out
+    episode exists (validation is then skipped)."""
+    folders = dataset_folders(cfg, progress)
+    tasks = list(cfg.tasks) or None
+    train = DemoDataset.concat([DemoDataset(p, "train", tasks=tasks) for p in folders])
+    try:
+        val = DemoDataset.concat(
+            [DemoDataset(p, "val", tasks=tasks, allow_update_share=True) for p in folders]
+        )
+    except ValueError as err:
+        print(f"pretrain: no validation ({err})")
+        val = None
+    return train, val
+
+
+# -- model and optimiser -----------------------------------------------------------------------------
+def build_model(cfg: PretrainConfig, train: DemoDataset) -> CogWAMModel:
+    """A fresh model for the data's vocabulary, its encoder normalised by the training frames' statistics
+    (they travel in the checkpoint as encoder buffers)."""
+    spec = PolicySpec(vocab_size=len(train.tokenizer), vocab_hash=train.tokenizer.hash)
+    torch.manual_seed(cfg.seed)
+    model = CogWAMModel(replace(cfg.model, horizon=spec.horizon, action_dim=spec.action_dim), spec)
+    mean, std = train.state_stats()
+    model.encoder.state_encoder.set_normalization(mean, std)
+    return model
+
+
+def param_groups(model: CogWAMModel) -> dict[str, list[nn.Parameter]]:
+    """Parameters per learning-rate group (the frozen teacher has none)."""
+    query_names = {"planner.world_queries", "planner.action_queries", "planner.shared_queries"}
+    groups: dict[str, list[nn.Parameter]] = {g: [] for g in GROUPS}
+    for name, p in model.named_parameters():
+        if not p.requires_grad:
+            continue
+        if name in query_names:
+            groups["queries"].append(p)
+        elif name.startswith("mot."):
+            groups["world_action"].append(p)
+        else:
+            groups["planner"].append(p)
+    return groups
+
+
+def make_optimizer(model: CogWAMModel, cfg: PretrainConfig) -> torch.optim.AdamW:
+    o = cfg.optim
+    lrs = {"planner": o.lr_planner, "queries": o.lr_queries, "world_action": o.lr_world_action}
+    groups = [
+        {"params": ps, "lr": lrs[name], "peak_lr": lrs[name], "name": name}
+        for name, ps in param_groups(model).items()
+        if ps
+    ]
+    return torch.optim.AdamW(groups, betas=tuple(o.betas), eps=o.eps, weight_decay=o.weight_decay)
+
+
+def set_lr(opt: torch.optim.Optimizer, cfg: PretrainConfig, step: int) -> float:
+    """Sets each group's learning rate for ``step``; returns the planner group's."""
+    warmup = min(cfg.optim.warmup_steps, max(1, cfg.steps // 10))
+    for group in opt.param_groups:
+        floor = min(1.0, cfg.optim.lr_floor / group["peak_lr"])
+        group["lr"] = group["peak_lr"] * lr_factor(step, cfg.steps, warmup, floor)
+    return opt.param_groups[0]["lr"]
+
+
+# -- checkpoints -------------------------------------------------------------------------------------
+def _trainer_state(opt, generator: torch.Generator) -> tuple[dict[str, torch.Tensor], dict]:
+    state = opt.state_dict()
+    tensors: dict[str, torch.Tensor] = {
+        "rng.generator": generator.get_state(),
+        "rng.torch": torch.get_rng_state(),
+    }
+    scalars: dict[str, dict[str, float]] = {}
+    for idx, entry in state["state"].items():
+        for key, value in entry.items():
+            if torch.is_tensor(value) and value.dim() > 0:
+                tensors[f"optim.{idx}.{key}"] = value
+            else:
+                scalars.setdefault(str(idx), {})[key] = float(value)
+    groups = [{k: v for k, v in g.items()} for g in state["param_groups"]]
+    return tensors, {"param_groups": groups, "scalars": scalars}
+
+
+def _restore_trainer(opt, generator: torch.Generator, tensors: dict, meta: dict) -> None:
+    n = sum(len(g["params"]) for g in meta["param_groups"])
+    state: dict[int, dict] = {}
+    for idx in range(n):
+        entry = {k: torch.tensor(v) for k, v in meta["scalars"].get(str(idx), {}).items()}
+        entry.update({k.split(".", 2)[2]: t for k, t in tensors.items() if k.startswith(f"optim.{idx}.")})
+        if entry:
+            state[idx] = entry
+    opt.load_state_dict({"state": state, "param_groups": meta["param_groups"]})
+    generator.set_state(tensors["rng.generator"])
+    torch.set_rng_state(tensors["rng.torch"])
+
+
+def save_run_checkpoint(
+    out: Path, model, tokenizer, cfg: PretrainConfig, step: int, opt, generator, extra: dict
+) -> Path:
+    """``checkpoints/step_<step>`` (resumable) and ``checkpoint/`` (the model); both atomic."""
+    meta = {**extra, "step": step, "config": asdict(cfg)}
+    tensors, trainer = _trainer_state(opt, generator)
+    trainer = {**trainer, "step": step, "config": asdict(cfg)}
+    folder = out / "checkpoints" / f"step_{step}"
+    common = dict(cfg=model.cfg, spec=model.policy_spec, tokenizer=tokenizer, gate="event", extra=meta)
+    state = model.state_dict()
+    save_checkpoint(folder, state, **common, extra_tensors={TRAINER: tensors}, extra_json={TRAINER: trainer})
+    save_checkpoint(out / "checkpoint", state, **common)
+    old = sorted(complete_checkpoints(out), key=lambda p: int(p.name.split("_")[1]))
+    for stale in old[: max(0, len(old) - max(1, cfg.keep_checkpoints))]:
+        shutil.rmtree(stale, ignore_errors=True)
+    return folder
+
+
+def complete_checkpoints(out: Path) -> list[Path]:
+    """The ``checkpoints/step_<N>`` folders that hold a trainer state (renamed into place = complete)."""
+    root = out / "checkpoints"
+    if not root.is_dir():
+        return []
+    return [p for p in root.glob("step_*") if (p / f"{TRAINER}.json").is_file()]
+
+
+def _check_resumable(saved: dict, cfg: PretrainConfig, folder: Path) -> None:
+    now = asdict(cfg)
+    fixed = ("model", "data", "tasks", "batch_size", "semantic_counts", "steps", "seed", "objective", "rho")
+    diff = [k for k in fixed if json.loads(json.dumps(now[k])) != saved.get(k)]
+    if diff:
+        detail = "; ".join(f"{k}: checkpoint {saved.get(k)!r} vs now {now[k]!r}" for k in diff)
+        raise ValueError(f"cannot resume from {folder}: the config differs in {detail}")
+
+
+# -- the run -----------------------------------------------------------------------------------------
+def run_folder(cfg: PretrainConfig) -> Path:
+    return Path(cfg.out or os.path.join("runs", cfg.name))
+
+
+def train(cfg: PretrainConfig, progress: bool = True) -> dict:
+    """Runs (or resumes) a pretraining run; returns its summary (also in ``<out>/summary.json``).
+
+    Raises:
+        ValueError: bad config values, unusable data, or a checkpoint that cannot be resumed.
+    """
+    _check_config(cfg)
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    out = run_folder(cfg)
+    existing = complete_checkpoints(out)
+    if existing and not cfg.resume:
+        raise ValueError(f"{out} already holds a run; pass resume=true to continue it or choose another out=")
+    train_ds, val_ds = load_data(cfg, progress)
+    model = build_model(cfg, train_ds)
+    opt = make_optimizer(model, cfg)
+    g = torch.Generator().manual_seed(cfg.seed)
+    start = 0
+    if cfg.resume and existing:
+        folder = max(existing, key=lambda p: int(p.name.split("_")[1]))
+        start = _resume(folder, model, opt, g, cfg)
+        print(f"pretrain: resumed from {folder} at step {start}")
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / "config.yaml", to_yaml(cfg))
+    history = _History(out / "history.jsonl", keep_until=start)
+    logger = _make_logger(cfg, out)
+    spec = BatchSpec(
+        horizon=model.cfg.horizon, future_stride=cfg.future_stride, semantic_counts=tuple(cfg.semantic_counts)
+    )
+    extra = {"tasks": train_ds.tasks, "data": [str(p) for p in dataset_folders(cfg, False)]}
+    extra["state_stats"] = {
+        k: v.tolist() for k, v in zip(("mean", "std"), train_ds.state_stats(), strict=True)
+    }
+    n_params = model.num_parameters()
+    print(
+        f"pretrain: {len(train_ds)} frames of {', '.join(train_ds.tasks)}; "
+        f"{n_params['trainable']:,} parameters"
+    )
+    bar = _bar(progress, cfg.steps, start)
+    t0, last_val = time.perf_counter(), {}
+    model.train()
+    for step in range(start, cfg.steps):
+        # batches: physical frames + boundary-aware semantic points
+        lr = set_lr(opt, cfg, step)
+        physical = train_ds.physical_batch(cfg.batch_size, spec, generator=g)
+        semantic = trim_padding(train_ds.semantic_batch(spec, generator=g))
+        # scheduled sampling: a share rho_k conditioned on the planner's own state
+        rho = rho_at(step / cfg.steps, cfg.rho) if model.cfg.semantic else 0.0
+        ss = condition_on_predictions(model, train_ds, physical, rho, g, cfg.ss_mode)
+        trim_padding(physical)
+        # update
+        loss, parts = total_loss(model, physical, semantic, cfg.objective, g)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        grad_norm = float(nn.utils.clip_grad_norm_(model.parameters(), cfg.optim.clip_norm))
+        opt.step()
+        done = step + 1
+        # log, validate, checkpoint
+        row = {"step": done, **parts, "grad_norm": grad_norm, "lr": lr, "rho": rho, **ss}
+        if val_ds is not None and cfg.val.every and (done % cfg.val.every == 0 or done == cfg.steps):
+            last_val = {f"val/{k}": v for k, v in validate(model, val_ds, cfg.val, seed=cfg.seed).items()}
+            row.update(last_val)
+        if done % cfg.log_every == 0 or done == cfg.steps or last_val.keys() & row.keys():
+            row["steps_per_s"] = (done - start) / (time.perf_counter() - t0)
+            history.append(row)
+            _log(logger, row, done)
+        if done % cfg.checkpoint_every == 0 or done == cfg.steps:
+            save_run_checkpoint(out, model, train_ds.tokenizer, cfg, done, opt, g, extra)
+            plot_training(history.rows, out / "plots" / "training.png")
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(loss=f"{parts['total']:.3f}", act=f"{parts['action']:.3f}", rho=f"{rho:.2f}")
+    if bar is not None:
+        bar.close()
+    summary = {
+        "out": str(out),
+        "steps": cfg.steps,
+        "resumed_from": start,
+        "tasks": train_ds.tasks,
+        "frames": len(train_ds),
+        "parameters": n_params,
+        "seconds": time.perf_counter() - t0,
+        "final": history.rows[-1] if history.rows else {},
+        "validation": last_val,
+    }
+    write_text_atomic(out / "summary.json", json.dumps(summary, indent=2))
+    print(f"pretrain: wrote {out} (checkpoint: {out / 'checkpoint'})")
+    return summary
+
+
+def _check_config(cfg: PretrainConfig) -> None:
+    if cfg.steps < 1 or cfg.batch_size < 1:
+        raise ValueError(f"steps and batch_size must be >= 1, got {cfg.steps} and {cfg.batch_size}")
+    if len(cfg.semantic_counts) != 3 or min(cfg.semantic_counts) < 0:
+        raise ValueError(f"semantic_counts must be 3 counts >= 0, got {cfg.semantic_counts}")
+    if cfg.ss_mode not in MODES:
+        raise ValueError(f"unknown ss_mode {cfg.ss_mode!r}; valid: {', '.join(MODES)}")
+    if cfg.checkpoint_every < 1 or cfg.log_every < 1:
+        raise ValueError("checkpoint_every and log_every must be >= 1")
+    check_points(cfg.rho)
+
+
+def _resume(folder: Path, model, opt, g, cfg: PretrainConfig) -> int:
+    from cogwam_rl.checkpoint import load_checkpoint
+
+    state, *_ = load_checkpoint(folder)
+    tensors, trainer = load_extra(folder, TRAINER)
+    _check_resumable(trainer.get("config", {}), cfg, folder)
+    try:
+        model.load_state_dict(state)
+        _restore_trainer(opt, g, tensors, trainer)
+    except (RuntimeError, KeyError, ValueError) as err:
+        raise ValueError(f"cannot resume from {folder}: its state does not fit this model ({err})") from None
+    return int(trainer["step"])
+
+
+class _History:
+    """``history.jsonl``: one JSON row per logged step, truncated to the resumed step."""
+
+    def __init__(self, path: Path, keep_until: int) -> None:
+        self.path = path
+        self.rows: list[dict] = []
+        if path.is_file() and keep_until > 0:
+            for line in path.read_text().splitlines():
+                try:
+                    row = json.loads(line)
+                except json.JSONDecodeError:  # a line cut by a kill
+                    continue
+                if row.get("step", 0) <= keep_until:
+                    self.rows.append(row)
+        write_text_atomic(path, "".join(json.dumps(r) + "\n" for r in self.rows))
+
+    def append(self, row: dict) -> None:
+        self.rows.append(row)
+        with open(self.path, "a") as f:
+            f.write(json.dumps(row) + "\n")
+
+
+def _make_logger(cfg: PretrainConfig, out: Path):
+    if not cfg.logger:
+        return None
+    from torchrl.record.loggers import get_logger
+
+    if cfg.logger not in ("csv", "tensorboard", "wandb"):
+        raise ValueError(f"unknown logger {cfg.logger!r}; valid: csv, tensorboard, wandb, '' (none)")
+    kwargs = {"wandb_kwargs": {"project": "cogwam-rl", "dir": str(out)}} if cfg.logger == "wandb" else {}
+    return get_logger(cfg.logger, logger_name=str(out), experiment_name="logs", **kwargs)
+
+
+def _log(logger, row: dict, step: int) -> None:
+    if logger is None:
+        return
+    for key, value in row.items():
+        if key != "step" and isinstance(value, (int, float)):
+            logger.log_scalar(key, float(value), step=step)
+
+
+def _bar(progress: bool, total: int, start: int):
+    if not progress:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=start, desc="pretrain", unit="step", dynamic_ncols=True)

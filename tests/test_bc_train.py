@@ -1,0 +1,285 @@
+"""Imitation pretraining: schedules (known answers), exact padding trim, scheduled sampling, a short real
+run with its outputs, resume after SIGKILL (same parameters as an uninterrupted run), corrupt
+checkpoints, and multi-folder data."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+import torch
+from safetensors.torch import load_file
+
+from cogwam_rl.algos.bc import ObjectiveConfig, PretrainConfig, lr_factor, rho_at, semantic_losses, train
+from cogwam_rl.algos.bc.objective import physical_losses, trim_padding
+from cogwam_rl.algos.bc.sampling import condition_on_predictions
+from cogwam_rl.algos.bc.validate import decision_scores, gaussian_reverse_kl
+from cogwam_rl.checkpoint import load_checkpoint
+from cogwam_rl.dataset import DemoDataset
+from cogwam_rl.envs.demos import DemosConfig, make_demos
+from cogwam_rl.model_config import ModelConfig
+from cogwam_rl.policy import load_model_config, load_policy
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("bc_demos")
+    cfg = DemosConfig(tasks=["sequence_press"], episodes=4, workers=1, val_fraction=0.25, out=str(out))
+    make_demos(cfg, progress=False)
+    return out
+
+
+def _cfg(folder: Path, out: Path, **kw) -> PretrainConfig:
+    base = PretrainConfig(
+        name="t",
+        data=[str(folder)],
+        model=load_model_config("tiny"),
+        steps=8,
+        batch_size=8,
+        log_every=2,
+        checkpoint_every=4,
+        out=str(out),
+        threads=1,
+        logger="csv",
+    )
+    base.val.every = 4
+    base.val.frames = 8
+    base.val.decision_points = 16
+    base.val.generations = 2
+    base.val.batch_size = 8
+    return replace(base, **kw)
+
+
+# -- schedules ---------------------------------------------------------------------------------------
+def test_rho_follows_the_paper_ramp():
+    assert rho_at(0.0) == 0.0
+    assert rho_at(0.59) == 0.0
+    assert rho_at(0.6) == 0.0
+    assert rho_at(0.7) == pytest.approx(0.1)
+    assert rho_at(0.8) == pytest.approx(0.2)
+    assert rho_at(0.9) == pytest.approx(0.35)
+    assert rho_at(1.0) == pytest.approx(0.5)
+    assert rho_at(0.5, []) == 0.0
+    assert rho_at(0.75, [[0.5, 0.4]]) == pytest.approx(0.4)
+    with pytest.raises(ValueError, match="increase"):
+        rho_at(0.5, [[0.5, 0.1], [0.4, 0.2]])
+    with pytest.raises(ValueError, match="outside"):
+        rho_at(0.5, [[0.5, 1.5]])
+
+
+def test_lr_warms_up_then_follows_a_cosine_to_the_floor():
+    assert lr_factor(0, 100, 10, 0.0) == pytest.approx(0.1)
+    assert lr_factor(9, 100, 10, 0.0) == pytest.approx(1.0)
+    assert lr_factor(10, 100, 10, 0.0) == pytest.approx(1.0)
+    assert lr_factor(55, 100, 10, 0.0) == pytest.approx(0.5)  # half way through the cosine
+    assert lr_factor(100, 100, 10, 0.01) == pytest.approx(0.01)
+    mid = 0.01 + 0.99 * 0.5 * (1 + math.cos(math.pi * 0.2))  # (28 - 10) / 90 of the cosine
+    assert lr_factor(28, 100, 10, 0.01) == pytest.approx(mid)
+
+
+def test_validation_measures_known_answers():
+    s = decision_scores(torch.tensor([1, 1, 0, 0, 1]), torch.tensor([1, 0, 1, 0, 1]))
+    assert s["decision_precision"] == pytest.approx(2 / 3)
+    assert s["decision_recall"] == pytest.approx(2 / 3)
+    assert s["decision_f1"] == pytest.approx(2 / 3)
+    target = torch.zeros(1, 2, 1)
+    mask = torch.ones(1, 2, dtype=torch.bool)
+    exact = torch.stack([target - 0.1, target + 0.1])  # mean on target, std 0.1 = sigma: KL 0
+    assert gaussian_reverse_kl(exact, target, mask, sigma=0.1) == pytest.approx(0.0, abs=1e-5)
+    shifted = exact + 0.1  # mean one sigma off: KL 1/2
+    assert gaussian_reverse_kl(shifted, target, mask, sigma=0.1) == pytest.approx(0.5, abs=1e-4)
+
+
+# -- objective details -------------------------------------------------------------------------------
+def _model(ds: DemoDataset, **kw):
+    from cogwam_rl.policy import CogWAMModel
+    from cogwam_rl.spec import PolicySpec
+
+    spec = PolicySpec(vocab_size=len(ds.tokenizer), vocab_hash=ds.tokenizer.hash)
+    torch.manual_seed(0)
+    return CogWAMModel(ModelConfig(**kw), spec)
+
+
+def test_trimming_the_padding_changes_no_loss(folder):
+    ds = DemoDataset(folder, "train")
+    model = _model(ds)
+    batch = ds.physical_batch(6, generator=torch.Generator().manual_seed(1))
+    full = physical_losses(model, batch.clone(), torch.Generator().manual_seed(2))
+    trimmed_batch = trim_padding(batch.clone())
+    assert trimmed_batch.get(("semantic", "memory")).shape[1] < batch.get(("semantic", "memory")).shape[1]
+    trimmed = physical_losses(model, trimmed_batch, torch.Generator().manual_seed(2))
+    for k in full:
+        assert float(trimmed[k]) == pytest.approx(float(full[k]), rel=1e-5, abs=1e-6)
+
+
+def test_generation_loss_ignores_keep_targets_when_gen_on_keep_is_zero(folder):
+    ds = DemoDataset(folder, "train")
+    model = _model(ds)
+    sem = ds.semantic_batch(generator=torch.Generator().manual_seed(0))
+    keep = sem.get(("target", "decision")) == 0
+    assert keep.any() and (~keep).any()
+    cfg = ObjectiveConfig(gen_on_keep=0.0)
+    before = semantic_losses(model, sem, cfg)["generation"]
+    garbled = sem.clone()
+    gen = garbled.get(("target", "generation")).clone()
+    gen[keep] = torch.randint(3, len(ds.tokenizer), gen[keep].shape)
+    garbled.set(("target", "generation"), gen)
+    after = semantic_losses(model, garbled, cfg)["generation"]
+    assert float(after) == pytest.approx(float(before))
+    gen[~keep] = torch.randint(3, len(ds.tokenizer), gen[~keep].shape)  # UPDATE targets do count
+    garbled.set(("target", "generation"), gen)
+    assert float(semantic_losses(model, garbled, cfg)["generation"]) != pytest.approx(float(before))
+
+
+def test_scheduled_sampling_conditions_the_drawn_share_on_predicted_states(folder):
+    ds = DemoDataset(folder, "train")
+    model = _model(ds, decision_threshold=1e-6)  # every row decides UPDATE
+    batch = ds.physical_batch(8, generator=torch.Generator().manual_seed(3))
+    original = batch.clone()
+    stats = condition_on_predictions(model, ds, batch, 1.0, torch.Generator().manual_seed(0))
+    assert stats["ss_share"] == 1.0 and stats["ss_update_share"] == 1.0
+    # an untrained planner's output does not parse: inference keeps S_{t-}, and so does the trainer
+    prev = ds.previous_state(batch.get("index"))
+    fails = stats["ss_parse_fail"]
+    if fails == 1.0:
+        assert torch.equal(batch.get(("semantic", "memory")), prev.get(("semantic", "memory")))
+        assert torch.equal(batch.get(("semantic", "subtask")), prev.get(("semantic", "subtask")))
+    assert torch.equal(batch.get(("vla_action", "chunk")), original.get(("vla_action", "chunk")))
+    none = ds.physical_batch(8, generator=torch.Generator().manual_seed(3))
+    assert condition_on_predictions(model, ds, none, 0.0, torch.Generator()) == {}
+    assert torch.equal(none.get(("semantic", "memory")), original.get(("semantic", "memory")))
+
+
+# -- runs --------------------------------------------------------------------------------------------
+def test_a_short_run_writes_its_outputs_and_loads_as_a_policy(folder, tmp_path):
+    out = tmp_path / "run"
+    summary = train(_cfg(folder, out, steps=8), progress=False)
+    assert summary["steps"] == 8 and summary["tasks"] == ["sequence_press"]
+    for name in ("config.yaml", "history.jsonl", "summary.json", "plots/training.png"):
+        assert (out / name).is_file(), name
+    assert sorted(p.name for p in (out / "checkpoints").iterdir()) == ["step_4", "step_8"]
+    assert any((out / "logs" / "scalars").glob("action.csv"))
+    rows = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in rows] == [2, 4, 6, 8]
+    assert "val/action_mse" in rows[1] and "val/decision_f1" in rows[-1]
+    policy = load_policy(out, gate="event")
+    assert policy.tokenizer.hash == DemoDataset(folder).tokenizer.hash
+    meta = json.loads((out / "checkpoint" / "policy.json").read_text())
+    assert meta["extra"]["step"] == 8 and meta["extra"]["tasks"] == ["sequence_press"]
+    mean = torch.tensor(meta["extra"]["state_stats"]["mean"])
+    assert torch.allclose(policy.model.encoder.state_encoder.state_mean, mean)
+    with pytest.raises(ValueError, match="resume=true"):
+        train(_cfg(folder, out, steps=8), progress=False)
+
+
+def test_loss_falls_over_a_short_run(folder, tmp_path):
+    cfg = _cfg(folder, tmp_path / "fall", steps=40, log_every=5, checkpoint_every=40, rho=[])
+    cfg.val.every = 0
+    cfg.optim.warmup_steps = 4
+    cfg.optim.lr_planner = cfg.optim.lr_queries = cfg.optim.lr_world_action = 2e-3
+    train(cfg, progress=False)
+    rows = [json.loads(line) for line in (tmp_path / "fall" / "history.jsonl").read_text().splitlines()]
+    first, last = rows[0], rows[-1]
+    assert last["action"] < first["action"]
+    assert last["generation"] < first["generation"]
+
+
+def test_resume_after_sigkill_reaches_the_parameters_of_an_uninterrupted_run(folder, tmp_path):
+    kw = dict(steps=24, checkpoint_every=4, log_every=4, rho=[[0.0, 0.5]], ss_mode="teacher_forced")
+    ref = tmp_path / "ref"
+    train(_cfg(folder, ref, **kw), progress=False)
+    killed = tmp_path / "killed"
+    args = [f"data=[{folder}]", "model=tiny", "steps=24", "batch_size=8", "checkpoint_every=4"]
+    args += ["log_every=4", "rho=[[0.0,0.5]]", "ss_mode=teacher_forced", "threads=1", f"out={killed}"]
+    args += ["val.every=4", "val.frames=8", "val.decision_points=16", "val.generations=2", "val.batch_size=8"]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    cmd = [sys.executable, "-m", "cogwam_rl.cli", "--no-progress", "pretrain", *args]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.time() + 120
+    while not (killed / "checkpoints" / "step_4" / "trainer.json").is_file():
+        assert proc.poll() is None, proc.stderr.read().decode()
+        assert time.time() < deadline, "the run never wrote a checkpoint"
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    steps_done = max(int(p.name.split("_")[1]) for p in (killed / "checkpoints").glob("step_*"))
+    assert steps_done < 24, "the run finished before it was killed"
+    summary = train(_cfg(folder, killed, resume=True, **kw), progress=False)
+    assert summary["resumed_from"] >= 4
+    a = load_file(str(ref / "checkpoint" / "model.safetensors"))
+    b = load_file(str(killed / "checkpoint" / "model.safetensors"))
+    assert a.keys() == b.keys()
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    rows = [json.loads(line)["step"] for line in (killed / "history.jsonl").read_text().splitlines()]
+    assert rows == sorted(set(rows)) and rows[-1] == 24  # nothing logged twice after the resume
+    with pytest.raises(ValueError, match="batch_size"):  # resuming with another config is refused
+        train(_cfg(folder, killed, resume=True, **{**kw, "steps": 24}, batch_size=4), progress=False)
+
+
+# -- checkpoints and data ----------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def checkpoint(folder, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("ckpt_run")
+    train(_cfg(folder, out, steps=2, checkpoint_every=2, rho=[]), progress=False)
+    return out / "checkpoint"
+
+
+@pytest.mark.parametrize(
+    "damage, error, match",
+    [
+        ("truncate_weights", ValueError, "model.safetensors is corrupt"),
+        ("garble_meta", ValueError, "policy.json is corrupt"),
+        ("drop_tokenizer", FileNotFoundError, "tokenizer.json is missing"),
+        ("other_format", ValueError, "unknown checkpoint format"),
+        ("wrong_shape", ValueError, "does not fit"),
+    ],
+)
+def test_a_corrupt_checkpoint_gives_an_error_that_names_the_problem(
+    checkpoint, tmp_path, damage, error, match
+):
+    import shutil
+
+    bad = tmp_path / "bad"
+    shutil.copytree(checkpoint, bad)
+    if damage == "truncate_weights":
+        data = (bad / "model.safetensors").read_bytes()
+        (bad / "model.safetensors").write_bytes(data[: len(data) // 2])
+    elif damage == "garble_meta":
+        (bad / "policy.json").write_text('{"format": "cogwam-rl/check')
+    elif damage == "drop_tokenizer":
+        (bad / "tokenizer.json").unlink()
+    elif damage == "other_format":
+        meta = json.loads((bad / "policy.json").read_text())
+        meta["format"] = "something-else"
+        (bad / "policy.json").write_text(json.dumps(meta))
+    elif damage == "wrong_shape":
+        meta = json.loads((bad / "policy.json").read_text())
+        meta["model"]["d_model"] = 32
+        (bad / "policy.json").write_text(json.dumps(meta))
+    with pytest.raises(error, match=match):
+        load_policy(bad)
+    with pytest.raises(FileNotFoundError, match="no checkpoint"):
+        load_checkpoint(tmp_path / "nothing-here")
+
+
+def test_data_from_several_folders_is_concatenated(folder, tmp_path):
+    other = tmp_path / "other"
+    make_demos(DemosConfig(tasks=["handover"], episodes=2, workers=1, out=str(other)), progress=False)
+    a, b = DemoDataset(folder, "train"), DemoDataset(other, "train")
+    both = DemoDataset.concat([a, b])
+    assert len(both) == len(a) + len(b) and both.tasks == ["handover", "sequence_press"]
+    assert len(both.pools["update"]) == len(a.pools["update"]) + len(b.pools["update"])
+    batch = both.physical_batch(64, generator=torch.Generator().manual_seed(0))
+    assert (~batch.get("action_is_pad")).any()
+    only = DemoDataset(folder, "train", tasks=["sequence_press"])
+    assert len(only) == len(a)
+    with pytest.raises(ValueError, match="no episodes of"):
+        DemoDataset(folder, "train", tasks=["drawer"])
