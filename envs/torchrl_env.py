@@ -120,7 +120,9 @@ class CogWAMTorchEnv(EnvBase):
         self._seed = seed
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
-        seed, self._seed = self._seed, None  # seeded once, then the env's own RNG continues
+        # ``reset(seed=s)`` seeds this episode (in a ParallelEnv, per worker through
+        # ``reset(list_of_kwargs=[{"seed": s0}, ...])``); else ``set_seed``'s seed, once
+        seed, self._seed = kwargs.get("seed", self._seed), None
         _, info = self.gym_env.reset(seed=seed)
         out = self._observation(info, shaping=0.0, steps=0, changed=False)
         out.update(self._done(False, False))

@@ -167,3 +167,16 @@ def test_true_labels_follow_the_stage_checklist():
     mem = tok.decode(td[keys.TRUE_MEMORY][: td[keys.TRUE_MEMORY_LEN]].tolist())
     assert sub.startswith("left arm: pick up the") and mem == "none."
     assert td[keys.STAGE_MASK].sum() == 4 and not td[keys.STAGE_DONE].any()
+
+
+def test_reset_seed_kwarg_seeds_the_episode():
+    env = make_torchrl_env("handover")
+    env.set_seed(123)
+    ref = env.reset()
+    env.reset()  # the env's own RNG moved on
+    again = env.reset(seed=123)
+    assert torch.equal(again[keys.STATE], ref[keys.STATE])
+    batched = make_torchrl_env("handover", num_envs=2)
+    both = batched.reset(list_of_kwargs=[{"seed": 7}, {"seed": 123}])
+    assert torch.equal(both[keys.STATE][1], ref[keys.STATE])
+    assert not torch.equal(both[keys.STATE][0], ref[keys.STATE])
