@@ -1,30 +1,190 @@
-"""``make quickstart``: the main job. Until the training issues land it renders the task gallery and
-rolls out the scripted experts; later issues extend it to pretraining and fine-tuning."""
+"""``make quickstart``: the main job, end to end on a 2-core CPU machine.
+
+1. demonstrations of ``tasks`` (scripted experts, resumable);
+2. pretraining of ``model`` with the Semantic State (``<out>/cogwam``) and of the ``model.semantic=false``
+   baseline (``<out>/no_state``) on the same data and step budget;
+3. closed-loop evaluation on held-out evaluation seeds: CogWAM under each of ``gates`` and the baseline;
+4. the comparison table (paired bootstrap intervals against the baseline), ``metrics.json``,
+   ``compare.md``, plots (training curves, SR per run) and one video with its timeline.
+
+Every stage reuses what an earlier (possibly killed) run left: demonstrations resume by shard, training
+resumes from its last checkpoint, evaluated episodes come from the cache.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import io
+import shutil
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 
-from cogwam_rl.envs.expert_eval import ExpertCheckConfig, check_experts, format_table
-from cogwam_rl.envs.gallery import GalleryConfig, render_gallery
+from cogwam_rl.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
+from cogwam_rl.policy import load_model_config, load_policy
+from cogwam_rl.seeds import seed_for
+
+from .bc import PretrainConfig, train
+from .bc.train import complete_checkpoints, dataset_folders
+from .eval import compare, compare_table, evaluate_policy, write_media
 
 
 @dataclass
 class QuickstartConfig:
-    gallery: GalleryConfig = field(default_factory=lambda: GalleryConfig(out="runs/quickstart/gallery"))
-    experts: ExpertCheckConfig = field(
-        default_factory=lambda: ExpertCheckConfig(
-            episodes=10, perturbed=5, random_episodes=5, out="runs/quickstart/experts.json"
-        )
+    """Attributes:
+    out: output folder.
+    tasks: tasks to train and evaluate on.
+    model: model preset (``configs/model``).
+    steps: pretraining steps of each of the two models.
+    batch_size: physical batch.
+    demo_episodes: demonstrations per task.
+    episodes: evaluation seeds per task (held out: the evaluation seed range).
+    seed: first evaluation-seed index.
+    gates: gates CogWAM is evaluated with; the first ``event`` one is compared with the baseline.
+    workers: envs per batched policy call in evaluation.
+    video: write one video (and timeline) of the first episode under ``event``.
+    max_steps: control-step limit of evaluation episodes (0 = the task's own limit).
+    threads: torch threads (0 = torch's default).
+    """
+
+    out: str = "runs/quickstart"
+    tasks: list[str] = field(default_factory=lambda: ["sequence_press"])
+    model: str = "small"
+    steps: int = 1500
+    batch_size: int = 32
+    demo_episodes: int = 100
+    episodes: int = 20
+    seed: int = 0
+    gates: list[str] = field(default_factory=lambda: ["sync", "event", "oracle"])
+    workers: int = 10
+    video: bool = True
+    max_steps: int = 0
+    threads: int = 0
+
+
+def _pretrain_config(cfg: QuickstartConfig, name: str, **model_overrides) -> PretrainConfig:
+    out = Path(cfg.out) / name
+    base = PretrainConfig(
+        name=name,
+        tasks=list(cfg.tasks),
+        demo_episodes=cfg.demo_episodes,
+        model=load_model_config(cfg.model, **model_overrides),
+        steps=cfg.steps,
+        batch_size=cfg.batch_size,
+        out=str(out),
+        threads=cfg.threads,
+        checkpoint_every=max(100, cfg.steps // 5),
     )
+    return replace(base, resume=bool(complete_checkpoints(out)))
+
+
+def _trained(pcfg: PretrainConfig) -> bool:
+    done = [int(p.name.split("_")[1]) for p in complete_checkpoints(Path(pcfg.out))]
+    return bool(done) and max(done) >= pcfg.steps
 
 
 def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
-    """Renders the gallery and runs the expert checks; returns the expert summary."""
-    written = render_gallery(cfg.gallery)
-    print(f"gallery: {len(written)} images in {cfg.gallery.out}")
-    summary = check_experts(cfg.experts, progress=progress)
-    print(format_table(summary))
-    if cfg.experts.out:
-        print(f"expert results: {cfg.experts.out}")
+    """Runs the main job; returns the content of ``<out>/metrics.json``."""
+    if not cfg.gates:
+        raise ValueError("gates must name at least one gate")
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    # 1. demonstrations (shared by both runs)
+    runs = {"cogwam": {}, "no_state": {"semantic": False}}
+    configs = {name: _pretrain_config(cfg, name, **kw) for name, kw in runs.items()}
+    data = [str(p) for p in dataset_folders(configs["cogwam"], progress)]
+    # 2. pretraining, same data and budget
+    for name, pcfg in configs.items():
+        pcfg.data = data
+        if _trained(pcfg):
+            print(f"quickstart: {name} already trained ({pcfg.out})")
+            continue
+        print(f"quickstart: pretraining {name} ({cfg.model}, {cfg.steps} steps)")
+        train(pcfg, progress=progress)
+    # 3. closed-loop evaluation on held-out seeds
+    seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
+    cache = out / "eval_cache"
+    results: dict[str, dict] = {}
+    event = next((g for g in cfg.gates if g.startswith("event")), cfg.gates[0])
+    common = dict(workers=cfg.workers, max_steps=cfg.max_steps, cache=cache, progress=progress)
+    for gate in cfg.gates:
+        policy = load_policy(Path(configs["cogwam"].out), gate=gate)
+        results[f"cogwam {gate}"] = evaluate_policy(
+            policy,
+            cfg.tasks,
+            ["std"],
+            seeds,
+            trace_episodes=1 if gate == event else 0,
+            checkpoint=str(Path(configs["cogwam"].out) / "checkpoint"),
+            **common,
+        )
+    baseline = "no_state"
+    policy = load_policy(Path(configs["no_state"].out), gate="sync")  # the gate does not apply
+    results[baseline] = evaluate_policy(
+        policy,
+        cfg.tasks,
+        ["std"],
+        seeds,
+        checkpoint=str(Path(configs["no_state"].out) / "checkpoint"),
+        **common,
+    )
+    # 4. report
+    table = compare_table(results, baseline)
+    diff = compare(results[f"cogwam {event}"], results[baseline])
+    media = write_media(
+        results[f"cogwam {event}"], out, video=cfg.video, timelines=True, max_steps=cfg.max_steps
+    )
+    plots = _plots(results, configs, out)
+    summary = {
+        "config": cfg.__dict__,
+        "data": data,
+        "runs": {name: pcfg.out for name, pcfg in configs.items()},
+        "metrics": {name: r["metrics"] for name, r in results.items()},
+        "event_minus_baseline_sr": diff["overall"],
+        "media": [str(p) for p in media] + [str(p) for p in plots],
+    }
+    write_json_atomic(out / "metrics.json", summary)
+    d = diff["overall"]
+    text = [
+        f"# Quickstart: {', '.join(cfg.tasks)}, `{cfg.model}`, {cfg.steps} steps, "
+        f"{cfg.episodes} held-out seeds",
+        "",
+        table,
+        "",
+        f"CogWAM `{event}` minus the no-state baseline, SR: {d['mean']:+.1f} points "
+        f"[{d['lo']:+.1f}, {d['hi']:+.1f}] (paired bootstrap 95%, n={d['n']}).",
+        "",
+    ]
+    write_text_atomic(out / "compare.md", "\n".join(text))
+    print("\n".join(text))
+    print(f"quickstart: wrote {out}/metrics.json, {out}/compare.md, plots in {out}/plots, media in {out}")
     return summary
+
+
+def _plots(results: dict[str, dict], configs: dict[str, PretrainConfig], out: Path) -> list[Path]:
+    """SR / SSR per run (bar chart) and a copy of each run's training figure."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(results)
+    sr = [results[n]["metrics"]["overall"]["sr"] or 0.0 for n in names]
+    ssr = [results[n]["metrics"]["overall"]["ssr"] or 0.0 for n in names]
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    xs = range(len(names))
+    ax.bar([x - 0.2 for x in xs], sr, width=0.4, label="SR")
+    ax.bar([x + 0.2 for x in xs], ssr, width=0.4, label="SSR")
+    ax.set_xticks(list(xs), names, rotation=15)
+    ax.set(ylabel="percent", ylim=(0, 100), title="closed-loop success on held-out seeds")
+    ax.legend()
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    written = [write_bytes_atomic(out / "plots" / "success.png", buf.getvalue())]
+    for name, pcfg in configs.items():
+        src = Path(pcfg.out) / "plots" / "training.png"
+        if src.is_file():
+            dst = out / "plots" / f"training_{name}.png"
+            shutil.copyfile(src, dst)
+            written.append(dst)
+    return written

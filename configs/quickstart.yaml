@@ -1,18 +1,15 @@
 # make quickstart: the main job (schema: cogwam_rl.algos.quickstart.QuickstartConfig).
-# Until the training issues land: render the gallery and roll out the experts.
-gallery:
-  tasks: []
-  variant: std
-  size: 256
-  seed: 0
-  mid_steps: 45
-  out: runs/quickstart/gallery
-experts:
-  tasks: []
-  variants: [std]
-  episodes: 10
-  perturbed: 5
-  random_episodes: 5
-  seed_offset: 0
-  noise_std: 0.0
-  out: runs/quickstart/experts.json
+# demos -> pretrain CogWAM and the no-state baseline -> closed-loop evaluation -> comparison.
+out: runs/quickstart
+tasks: [sequence_press]
+model: small
+steps: 1500            # per model; scale up with steps=..., tasks=[...], model=...
+batch_size: 32
+demo_episodes: 100
+episodes: 20           # held-out evaluation seeds per task
+seed: 0
+gates: [sync, event, oracle]
+workers: 10
+video: true
+max_steps: 0           # evaluation episode limit (0 = the task's own)
+threads: 0

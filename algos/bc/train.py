@@ -277,6 +277,9 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
         if done % cfg.checkpoint_every == 0 or done == cfg.steps:
             save_run_checkpoint(out, model, train_ds.tokenizer, cfg, done, opt, g, extra)
             plot_training(history.rows, out / "plots" / "training.png")
+        if bar is None and (done % cfg.checkpoint_every == 0 or done == cfg.steps):
+            shown = {k: v for k, v in row.items() if k in ("total", "action") or k.startswith("val/")}
+            print(f"pretrain: step {done}/{cfg.steps} " + " ".join(f"{k}={v:.4g}" for k, v in shown.items()))
         if bar is not None:
             bar.update(1)
             bar.set_postfix(loss=f"{parts['total']:.3f}", act=f"{parts['action']:.3f}", rho=f"{rho:.2f}")
