@@ -75,6 +75,10 @@ def split_state(state: Tensor, layout: StateLayoutSpec) -> tuple[Tensor, Tensor,
     return arms, slots, torch.cat([arm_valid, slot_valid], dim=1)
 
 
+# state normalisation: smallest std (state units: metres, radians, unit one-hots) and the clip of z
+STD_FLOOR = 0.02
+Z_CLIP = 10.0
+
 class _Encoder(nn.Module):
     def num_parameters(self) -> int:
         """Number of parameters."""
@@ -108,13 +112,16 @@ class StateEncoder(_Encoder):
         self.register_buffer("state_mean", torch.zeros(layout.state_dim))
         self.register_buffer("state_std", torch.ones(layout.state_dim))
 
-    def set_normalization(self, mean: Tensor, std: Tensor, eps: float = 1e-6) -> None:
+    def set_normalization(self, mean: Tensor, std: Tensor, eps: float = STD_FLOOR) -> None:
         """Sets the input normalisation ``(state - mean) / std`` (default: identity).
 
         Args:
             mean: ``[state_dim]``.
-            std: ``[state_dim]``; clamped to ``eps`` so that constant features (one-hots, the mask)
-                cannot divide by zero.
+            std: ``[state_dim]``; clamped to ``eps`` (default :data:`STD_FLOOR`): features that are
+                (nearly) constant in the demonstrations, e.g. a wrist angle the expert never turns,
+                vary a little in closed loop, and dividing by their tiny std turned millimetres into
+                hundreds of standard deviations (measured: |z| up to 1286). Normalised values are also
+                clipped to ``+-Z_CLIP``.
         """
         for name, t in (("mean", mean), ("std", std)):
             if t.shape != (self.layout.state_dim,):
@@ -133,7 +140,8 @@ class StateEncoder(_Encoder):
             bool (True = valid token).
         """
         _, raw_slots, mask = split_state(state, self.layout)  # mask from the RAW state, before scaling
-        arms, slots, _ = split_state((state.float() - self.state_mean) / self.state_std, self.layout)
+        z = ((state.float() - self.state_mean) / self.state_std).clamp(-Z_CLIP, Z_CLIP)
+        arms, slots, _ = split_state(z, self.layout)
         arm_tok = self.arm_mlp(arms) + self.arm_embed
         types = raw_slots[..., : self.layout.n_types].float()
         slot_tok = self.slot_mlp(slots) + types @ self.type_embed + self.slot_embed

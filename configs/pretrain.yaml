@@ -2,6 +2,7 @@
 defaults:
   - model: small
   - _self_
+  - experiment: null     # experiment=<name>: a preset from configs/experiment/ (the results runs)
 name: pretrain
 data: []                # dataset folders; empty = generate demo_episodes per task and variant
 tasks: []               # empty = every task of the data (all tasks when generating)
