@@ -95,6 +95,16 @@ def _pretrain(overrides: list[str], progress: bool) -> None:
     train(compose("pretrain", overrides, PretrainConfig), progress=progress)
 
 
+def _evaluate(overrides: list[str], progress: bool) -> None:
+    from cogwam_rl.algos.eval import EvalConfig, evaluate, format_table
+
+    result = evaluate(compose("evaluate", overrides, EvalConfig), progress=progress)
+    print(format_table(result))
+    timing, media = result["timing"], ", media" if result["media"] else ""
+    print(f"\n{timing['episodes_run']} episodes run, {timing['episodes_cached']} cached ({result['cache']})")
+    print(f"written: {result['out']} (metrics.json, episodes.csv, metrics.md{media})")
+
+
 def _quickstart(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.algos.quickstart import QuickstartConfig, run
 
@@ -114,6 +124,7 @@ COMMANDS: dict[str, Command] = {
     "pretrain": Command(
         "pretrain", "imitation pretraining of the CogWAM policy on demonstrations", _pretrain
     ),
+    "evaluate": Command("evaluate", "closed-loop evaluation of a checkpoint (SR, delay, ...)", _evaluate),
     "quickstart": Command("quickstart", "the main job (make quickstart)", _quickstart),
 }
 
@@ -192,6 +203,7 @@ def main(argv: list[str] | None = None) -> int:
 def _schemas() -> dict[str, type]:
     from cogwam_rl.algos.bc import PretrainConfig
     from cogwam_rl.algos.bench_policy import BenchPolicyConfig
+    from cogwam_rl.algos.eval import EvalConfig
     from cogwam_rl.algos.quickstart import QuickstartConfig
     from cogwam_rl.algos.teacher import TeacherConfig
     from cogwam_rl.envs.bench import BenchEnvConfig
@@ -210,6 +222,7 @@ def _schemas() -> dict[str, type]:
         "bench_policy": BenchPolicyConfig,
         "teacher": TeacherConfig,
         "pretrain": PretrainConfig,
+        "evaluate": EvalConfig,
     }
 
 

@@ -1,0 +1,95 @@
+"""Episode cache: one JSON record (and one ``.npz`` replay trace) per evaluated episode.
+
+Layout::
+
+    <root>/<key>/key.json                        what the key stands for (model hash, gate, limits)
+    <root>/<key>/<task>/<variant>/<seed>.json    the episode record
+    <root>/<key>/<task>/<variant>/<seed>.npz     its trace (executed actions, semantic texts per tick)
+
+``key`` hashes the policy's content (:func:`policy_fingerprint`: weights, model config, spec and
+vocabulary, so a checkpoint and the same policy in memory share entries), the gate spec, the step limit
+and the batch width (``workers``: batched records depend on their batch partners, see ``rollout``), and
+:data:`RECORD_FORMAT`, bumped whenever the record's fields or the rollout change.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from cogwam_rl.atomic import write_bytes_atomic, write_json_atomic
+
+RECORD_FORMAT = "cogwam-rl/eval-episode-1"
+
+
+def policy_fingerprint(policy) -> str:
+    """sha256 over the state dict (names, dtypes, shapes, bytes), model config, spec and vocabulary."""
+    h = hashlib.sha256()
+    meta = {"model": asdict(policy.cfg), "spec": policy.policy_spec.to_dict(), "vocab": policy.tokenizer.hash}
+    h.update(json.dumps(meta, sort_keys=True, default=str).encode())
+    for name, tensor in sorted(policy.model.state_dict().items()):
+        t = tensor.detach().cpu().contiguous()
+        h.update(f"{name}|{t.dtype}|{tuple(t.shape)}".encode())
+        h.update(t.view(-1).view(torch.uint8).numpy().tobytes())  # byte view: bfloat16 has no numpy twin
+    return h.hexdigest()
+
+
+class EpisodeCache:
+    """Records and traces of one evaluation condition (see the module docs).
+
+    Args:
+        root: cache folder (``runs/eval_cache``).
+        model: the policy's fingerprint (or a caller's own key for an in-memory policy).
+        gate: gate spec.
+        max_steps: step limit (0 = the task's).
+        workers: batch width of the rollouts.
+    """
+
+    def __init__(self, root: str | Path, *, model: str, gate: str, max_steps: int, workers: int) -> None:
+        self.fields = {
+            "format": RECORD_FORMAT,
+            "model": model,
+            "gate": gate,
+            "max_steps": int(max_steps),
+            "workers": int(workers),
+        }
+        self.key = hashlib.sha256(json.dumps(self.fields, sort_keys=True).encode()).hexdigest()[:16]
+        self.folder = Path(root) / self.key
+
+    def _path(self, task: str, variant: str, seed: int, suffix: str) -> Path:
+        return self.folder / task / variant / f"{int(seed)}{suffix}"
+
+    def get(self, task: str, variant: str, seed: int) -> dict | None:
+        path = self._path(task, variant, seed, ".json")
+        if not path.is_file():
+            return None
+        try:
+            return json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError):  # a damaged entry is recomputed
+            return None
+
+    def get_trace(self, task: str, variant: str, seed: int) -> dict[str, np.ndarray] | None:
+        path = self._path(task, variant, seed, ".npz")
+        if not path.is_file():
+            return None
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                return {k: data[k] for k in data.files}
+        except (OSError, ValueError):
+            return None
+
+    def put(self, record: dict, trace: dict[str, np.ndarray] | None = None) -> None:
+        if not (self.folder / "key.json").is_file():
+            write_json_atomic(self.folder / "key.json", self.fields)
+        task, variant, seed = record["task"], record["variant"], record["seed"]
+        if trace is not None:  # the trace first: a record on disk always has its trace
+            buf = io.BytesIO()
+            np.savez_compressed(buf, **trace)
+            write_bytes_atomic(self._path(task, variant, seed, ".npz"), buf.getvalue())
+        write_json_atomic(self._path(task, variant, seed, ".json"), record)

@@ -1,0 +1,302 @@
+"""``cogwam-rl evaluate``: closed-loop evaluation of a checkpoint (or an in-memory policy) per task and
+variant over the evaluation seed range, with cached episode records, paper-style metrics and media."""
+
+from __future__ import annotations
+
+import json
+import time
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import torch
+from tqdm import tqdm
+
+from cogwam_rl.checkpoint import META, resolve
+from cogwam_rl.envs import list_tasks, task_variants
+from cogwam_rl.envs.bench import machine_info
+from cogwam_rl.gates import parse_gate
+from cogwam_rl.policy import load_policy
+from cogwam_rl.seeds import SEED_RANGES, seed_for
+
+from .cache import EpisodeCache, policy_fingerprint
+from .metrics import summarize
+from .report import write_outputs
+from .rollout import run_episodes
+from .video import replay_frames, timeline_png, write_video
+
+
+@dataclass
+class EvalConfig:
+    """Attributes:
+    checkpoint: run folder or checkpoint folder.
+    tasks: tasks to evaluate (empty = the checkpoint's trained tasks, ``policy.json`` extra["tasks"], if
+        recorded, else every task).
+    variants: task variants.
+    gate: gate spec (``cogwam_rl.gates``: sync, async:<n>, event[:<p>], oracle, oracle_state, never).
+    episodes: seeds per task and variant.
+    seed: index of the first seed in the evaluation range (``seed_for("evaluation", seed + i)``).
+    workers: envs rolled out side by side, served by one batched policy call per replanning step.
+    parallel: run those envs in ``ParallelEnv`` worker processes (slower on 2 cores, see the README).
+    max_steps: control-step limit per episode (0 = the task's limit).
+    out: output folder ('' = ``runs/eval/<checkpoint name>_<gate>``).
+    cache: episode cache folder ('' = no cache).
+    video: write head-camera videos of the first ``video_episodes`` episodes per task and variant.
+    video_episodes: episodes per task and variant with a video (and a timeline).
+    video_size: rendered frame side (pixels).
+    timelines: write timeline PNGs for those episodes even without ``video``.
+    device: where the policy runs.
+    threads: torch threads during the run (0 = torch's default; on a shared 2-core machine more than one
+        thread oversubscribes the cores and slows the policy many times over).
+    """
+
+    checkpoint: str = ""
+    tasks: list[str] = field(default_factory=list)
+    variants: list[str] = field(default_factory=lambda: ["std"])
+    gate: str = "event"
+    episodes: int = 50
+    seed: int = 0
+    workers: int = 4
+    parallel: bool = False
+    max_steps: int = 0
+    out: str = ""
+    cache: str = "runs/eval_cache"
+    video: bool = False
+    video_episodes: int = 1
+    video_size: int = 192
+    timelines: bool = True
+    device: str = "cpu"
+    threads: int = 1
+
+
+def check_tasks(tasks: list[str], variants: list[str]) -> None:
+    """Raises ``ValueError`` naming an unknown task or a variant a task does not have."""
+    if not tasks or not variants:
+        raise ValueError(f"need at least one task and one variant, got tasks={tasks} variants={variants}")
+    known = list_tasks()
+    for task in tasks:
+        if task not in known:
+            raise ValueError(f"unknown task {task!r}; valid tasks: {', '.join(known)}")
+        for variant in variants:
+            if variant not in task_variants(task):
+                raise ValueError(
+                    f"task {task!r} has no variant {variant!r}; valid: {', '.join(task_variants(task))}"
+                )
+
+
+def evaluate_policy(
+    policy,
+    tasks: list[str],
+    variants: list[str],
+    seeds: list[int],
+    *,
+    workers: int = 1,
+    parallel: bool = False,
+    max_steps: int = 0,
+    cache: str | Path | None = None,
+    cache_key: str | None = None,
+    trace_episodes: int = 0,
+    progress: bool = False,
+    checkpoint: str = "",
+) -> dict:
+    """Evaluates ``policy`` with its current gate on every (task, variant, seed).
+
+    Args:
+        policy: a :class:`~cogwam_rl.policy.CogWAMPolicy` (in memory or loaded); put in eval mode for the
+            run, its action-noise generator restored afterwards.
+        seeds: env seeds (e.g. ``[seed_for("evaluation", i) for i in range(50)]``).
+        workers, parallel, max_steps: see :func:`~cogwam_rl.algos.eval.rollout.run_episodes`.
+        cache: episode cache folder (None = no caching).
+        cache_key: the model part of the cache key (default: :func:`policy_fingerprint`).
+        trace_episodes: return the replay traces of the first this many seeds per task and variant
+            (under ``"traces"``, for :func:`write_media`).
+        checkpoint: where the policy came from (for the reports).
+
+    Returns:
+        ``{"checkpoint", "gate", "semantic", "tasks", "variants", "seeds", "metrics", "timing", "cache",
+        "episodes", "traces"}``; ``metrics`` from :func:`~cogwam_rl.algos.eval.metrics.summarize`,
+        ``episodes`` the records in (task, variant, seed) order.
+    """
+    check_tasks(list(tasks), list(variants))
+    if not seeds:
+        raise ValueError("need at least one seed (episodes >= 1)")
+    gate = policy.gate.spec
+    store = None
+    if cache:
+        model_key = cache_key or policy_fingerprint(policy)
+        store = EpisodeCache(cache, model=model_key, gate=gate, max_steps=max_steps, workers=workers)
+    records: dict[tuple, dict] = {}
+    traces: dict[str, dict] = {}
+    ran = 0
+    was_training, noise_state = policy.training, policy.generator.get_state()
+    policy.eval()
+    bar = tqdm(
+        total=len(tasks) * len(variants) * len(seeds),
+        desc=f"evaluate {gate}",
+        unit="ep",
+        disable=not progress,
+    )
+    start = time.perf_counter()
+    try:
+        for task in tasks:
+            for variant in variants:
+                want = set(seeds[:trace_episodes])
+                todo = []
+                for s in seeds:
+                    record = store.get(task, variant, s) if store else None
+                    trace = store.get_trace(task, variant, s) if record and s in want else None
+                    if record is None or (s in want and trace is None):
+                        todo.append(s)
+                        continue
+                    records[(task, variant, s)] = record
+                    if s in want:
+                        traces[f"{task}/{variant}/{s}"] = trace
+                    bar.update(1)
+
+                def done(record: dict, trace: dict, task=task, variant=variant, want=want) -> None:
+                    records[(task, variant, record["seed"])] = record
+                    if store:
+                        store.put(record, trace)
+                    if record["seed"] in want:
+                        traces[f"{task}/{variant}/{record['seed']}"] = trace
+                    bar.update(1)
+
+                run_episodes(
+                    policy,
+                    task,
+                    variant,
+                    todo,
+                    workers=workers,
+                    parallel=parallel,
+                    max_steps=max_steps,
+                    on_episode=done,
+                )
+                ran += len(todo)
+    finally:
+        bar.close()
+        policy.train(was_training)
+        policy.generator.set_state(noise_state)
+    wall = time.perf_counter() - start
+    episodes = [records[(t, v, s)] for t in tasks for v in variants for s in seeds]
+    return {
+        "checkpoint": checkpoint,
+        "gate": gate,
+        "semantic": bool(policy.cfg.semantic),
+        "tasks": list(tasks),
+        "variants": list(variants),
+        "seeds": [int(s) for s in seeds],
+        "metrics": summarize(episodes),
+        "timing": {
+            "wall_s": wall,
+            "episodes_run": ran,
+            "episodes_cached": len(episodes) - ran,
+            "episodes_per_s": ran / wall if ran else None,
+            "workers": workers,
+            "parallel": parallel,
+        },
+        "cache": str(store.folder) if store else None,
+        "episodes": episodes,
+        "traces": traces,
+    }
+
+
+def write_media(
+    result: dict,
+    out: str | Path,
+    *,
+    video: bool = True,
+    timelines: bool = True,
+    size: int = 192,
+    max_steps: int = 0,
+) -> list[Path]:
+    """Timeline PNGs (``<out>/timelines/``) and videos (``<out>/videos/``) of the episodes whose traces the
+    result holds. Warns when a replay does not reproduce its record."""
+    out = Path(out)
+    by_key = {f"{r['task']}/{r['variant']}/{r['seed']}": r for r in result["episodes"]}
+    written = []
+    for key, trace in result.get("traces", {}).items():
+        record = by_key[key]
+        name = key.replace("/", "_")
+        if timelines:
+            written.append(timeline_png(record, out / "timelines" / f"{name}.png"))
+        if video:
+            frames, faithful = replay_frames(record, trace, size=size, max_steps=max_steps)
+            if not faithful:
+                warnings.warn(f"the replay of {key} did not reproduce its record", stacklevel=2)
+            written.append(write_video(frames, out / "videos" / name))
+    return written
+
+
+def default_out(checkpoint: Path, gate: str) -> Path:
+    name = checkpoint.parent.name if checkpoint.name == "checkpoint" else checkpoint.name
+    return Path("runs/eval") / f"{name}_{gate.replace(':', '-')}"
+
+
+def _check_config(cfg: EvalConfig) -> Path:
+    if not cfg.checkpoint:
+        raise ValueError("checkpoint= is required (a run folder or a checkpoint folder)")
+    try:
+        folder = resolve(cfg.checkpoint)
+    except FileNotFoundError as err:
+        raise ValueError(f"checkpoint={cfg.checkpoint}: {err}") from None
+    if cfg.episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {cfg.episodes}")
+    if cfg.workers < 1:
+        raise ValueError(f"workers must be >= 1, got {cfg.workers}")
+    if cfg.max_steps < 0 or cfg.video_episodes < 0 or cfg.threads < 0:
+        raise ValueError(
+            f"max_steps, video_episodes and threads must be >= 0, got {cfg.max_steps}, {cfg.video_episodes}, "
+            f"{cfg.threads}"
+        )
+    lo, hi = SEED_RANGES["evaluation"]
+    if cfg.seed < 0 or cfg.seed + cfg.episodes > hi - lo:
+        raise ValueError(
+            f"seed={cfg.seed} with episodes={cfg.episodes} leaves the evaluation range of {hi - lo}"
+        )
+    parse_gate(cfg.gate)  # a bad spec fails here, naming the valid ones
+    return folder
+
+
+def evaluate(cfg: EvalConfig, progress: bool = True) -> dict:
+    """Runs ``cogwam-rl evaluate``: loads the checkpoint with ``cfg.gate``, evaluates it (re-using cached
+    episodes), writes ``metrics.json``, ``episodes.csv``, ``metrics.md`` and the media into the output
+    folder, and returns the result of :func:`evaluate_policy` with ``config``, ``machine``, ``out`` and
+    ``media`` added.
+
+    Raises:
+        ValueError: a missing checkpoint, unknown task or variant, bad gate spec, ``episodes < 1`` ...
+    """
+    folder = _check_config(cfg)
+    meta = json.loads((folder / META).read_text())
+    tasks = list(cfg.tasks) or list(meta.get("extra", {}).get("tasks") or []) or list_tasks()
+    check_tasks(tasks, list(cfg.variants))
+    policy = load_policy(folder, gate=cfg.gate, device=cfg.device)
+    seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
+    out = Path(cfg.out) if cfg.out else default_out(folder, policy.gate.spec)
+    threads = torch.get_num_threads()
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    try:
+        result = evaluate_policy(
+            policy,
+            tasks,
+            list(cfg.variants),
+            seeds,
+            workers=cfg.workers,
+            parallel=cfg.parallel,
+            max_steps=cfg.max_steps,
+            cache=cfg.cache or None,
+            trace_episodes=cfg.video_episodes if (cfg.video or cfg.timelines) else 0,
+            progress=progress,
+            checkpoint=str(folder),
+        )
+        machine = machine_info() | {"torch": torch.__version__, "torch_threads": torch.get_num_threads()}
+    finally:
+        torch.set_num_threads(threads)
+    result.update({"config": asdict(cfg), "machine": machine, "out": str(out)})
+    media = write_media(
+        result, out, video=cfg.video, timelines=cfg.timelines, size=cfg.video_size, max_steps=cfg.max_steps
+    )
+    result["media"] = [str(p) for p in media]
+    write_outputs(result, out)
+    return result

@@ -1,0 +1,146 @@
+"""Evaluation outputs: the paper-style markdown tables, ``metrics.json``, ``episodes.csv``, ``metrics.md``."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+from cogwam_rl.atomic import write_json_atomic, write_text_atomic
+
+from .metrics import paired_difference
+
+COLUMNS = (
+    "| {first} | SR | SSR | Score | regen / ep | tokens / step | latency ms | delay steps (ms) | sem. acc. |"
+)
+
+
+def _f(value, fmt: str = ".1f") -> str:
+    return "n/a" if value is None else format(value, fmt)
+
+
+def _delay(m: dict) -> str:
+    if m.get("delay_steps") is None:
+        return "n/a"
+    return f"{m['delay_steps']:.1f} ({m['delay_ms']:.0f})"
+
+
+def _cells(m: dict) -> str:
+    return (
+        f"{_f(m['sr'])} | {_f(m['ssr'])} | {_f(m['score'])} | {_f(m['regen_per_episode'], '.2f')} "
+        f"| {_f(m['tokens_per_step'])} | {_f(m['latency_ms'])} | {_delay(m)} | {_f(m['sem_acc'])}"
+    )
+
+
+def _label(group: str, groups: list[str]) -> str:
+    variants = {g.split("/", 1)[1] for g in groups}
+    return group.split("/", 1)[0] if len(variants) == 1 else group
+
+
+def format_table(result: dict) -> str:
+    """The markdown table of one evaluation (rows: tasks and their average, as in the paper's tables).
+
+    SR / SSR / Score in percent over stable episodes; regen per episode; tokens decoded per replanning
+    step; latency = decide + generate + act per replanning step (ms); delay = transition delay in control
+    steps (and ms of control time); sem. acc. in percent of replanning steps. n/a where a metric does not
+    apply (no Semantic State, no stable episode, no transition).
+    """
+    groups = result["metrics"]["groups"]
+    names = list(groups)
+    what = result.get("checkpoint") or "in-memory policy"
+    eps = result["metrics"]["overall"].get("episodes", 0)
+    lines = [
+        f"{what}, gate {result['gate']}, {eps} episodes",
+        "",
+        COLUMNS.format(first="task"),
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for g in names:
+        lines.append(f"| {_label(g, names)} | {_cells(groups[g])} |")
+    if len(names) > 1:
+        lines.append(f"| Average | {_cells(result['metrics']['overall'])} |")
+    overall = result["metrics"]["overall"]
+    notes = [f"unstable episodes (not in SR/SSR/Score): {overall.get('unstable', 0)}"]
+    if overall.get("transitions"):
+        notes.append(
+            f"stage transitions without an UPDATE: {overall['missed_transitions']}/{overall['transitions']}"
+        )
+    lines += ["", "; ".join(notes)]
+    return "\n".join(lines)
+
+
+def compare_table(
+    named_results: dict[str, dict],
+    baseline: str,
+    *,
+    metric: str = "success",
+    n_boot: int = 10000,
+    seed: int = 0,
+    ci: float = 0.95,
+) -> str:
+    """One markdown table of several evaluations (gates, checkpoints) over the same episodes, with the
+    paired difference of ``metric`` (default SR, percent points) to ``baseline`` and its bootstrap
+    interval (:func:`~cogwam_rl.algos.eval.metrics.paired_difference`).
+
+    Raises:
+        ValueError: unknown baseline, or evaluations that do not hold the same episodes.
+    """
+    if baseline not in named_results:
+        raise ValueError(f"baseline {baseline!r} is not among the results: {', '.join(named_results)}")
+    short = {"success": "SR", "ssr": "SSR", "score": "Score"}.get(metric, metric)
+    head = COLUMNS.format(first="run").replace("| SR |", f"| SR | {short} - {baseline} [{ci:.0%} CI] |")
+    lines = [head, "|---|---|---|---|---|---|---|---|---|---|"]
+    base = named_results[baseline]
+    for name, result in named_results.items():
+        m = result["metrics"]["overall"]
+        if name == baseline:
+            diff = "baseline"
+        else:
+            d = paired_difference(result, base, metric=metric, n_boot=n_boot, seed=seed, ci=ci)
+            diff = f"{d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}] (n={d['n']})"
+        cells = _cells(m).split(" | ")
+        lines.append(f"| {name} | {cells[0]} | {diff} | {' | '.join(cells[1:])} |")
+    return "\n".join(lines)
+
+
+def episodes_csv(records: list[dict]) -> str:
+    """One row per episode; list fields joined by spaces (stage texts by ``" | "``)."""
+    if not records:
+        return ""
+    fields = list(records[0])
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    for r in records:
+        row = {}
+        for k in fields:
+            v = r.get(k)
+            if isinstance(v, list):
+                v = (" | " if k == "stage_texts" else " ").join(str(x) for x in v)
+            row[k] = v
+        writer.writerow(row)
+    return buf.getvalue()
+
+
+def write_outputs(result: dict, out: str | Path) -> dict[str, Path]:
+    """Writes ``metrics.json`` (everything but the replay traces), ``episodes.csv`` and ``metrics.md``."""
+    out = Path(out)
+    data = {k: v for k, v in result.items() if k != "traces"}
+    records = sorted(result["episodes"], key=lambda r: (r["task"], r["variant"], r["seed"]))
+    md = [
+        f"# Evaluation: {result.get('checkpoint') or 'in-memory policy'}",
+        "",
+        format_table(result),
+        "",
+        "SR / SSR / Score: percent of stable episodes; regen / ep: UPDATEs per episode; tokens / step: "
+        "tokens decoded per replanning step; latency: decide + generate + act per replanning step (ms); "
+        "delay: control steps from the tick at which a true stage boundary is first observable to the first "
+        "UPDATE at or after it (ms of control time, 40 ms per step); sem. acc.: percent of replanning steps "
+        "whose subtask after the decision equals the true subtask.",
+        "",
+    ]
+    return {
+        "metrics.json": write_json_atomic(out / "metrics.json", data),
+        "episodes.csv": write_text_atomic(out / "episodes.csv", episodes_csv(records)),
+        "metrics.md": write_text_atomic(out / "metrics.md", "\n".join(md)),
+    }

@@ -1,0 +1,286 @@
+"""Closed-loop evaluation: known answers for the metrics and the paired bootstrap, and the real rollouts,
+cache, outputs, media and command line on a tiny untrained policy with short episodes."""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+from cogwam_rl.algos.eval import (
+    EvalConfig,
+    compare,
+    compare_table,
+    evaluate,
+    evaluate_policy,
+    format_table,
+    group_metrics,
+    paired_difference,
+    run_episodes,
+    summarize,
+    transition_delays,
+    write_media,
+)
+from cogwam_rl.algos.eval import evaluation as evaluation_module
+from cogwam_rl.cli import main
+from cogwam_rl.envs.torchrl_env import make_torchrl_env
+from cogwam_rl.policy import load_policy, make_policy, save_policy
+from cogwam_rl.seeds import seed_for
+
+TASK = "sequence_press"
+SEEDS = [seed_for("evaluation", i) for i in range(3)]
+SHORT = 30  # control steps: 3 replanning steps; sequence_press's first stage completes at step 10
+
+
+def _record(seed=0, **kw) -> dict:
+    """A synthetic episode record (the fields ``rollout`` writes)."""
+    r = {
+        "task": TASK,
+        "variant": "std",
+        "seed": seed,
+        "gate": "event",
+        "semantic": True,
+        "success": False,
+        "ssr": 0.0,
+        "score": 0.0,
+        "unstable": False,
+        "length": 100,
+        "steps": 10,
+        "calls": 12,
+        "regen": 2,
+        "tokens": 40,
+        "parse_fail": 0,
+        "decide_ms": 1.0,
+        "generate_ms": 2.0,
+        "act_ms": 3.0,
+        "boundaries": [],
+        "updates": [0],
+        "sem_correct": 5,
+        "sem_steps": 10,
+    }
+    return r | kw
+
+
+def _untimed(record: dict) -> dict:
+    return {k: v for k, v in record.items() if k not in ("decide_ms", "generate_ms", "act_ms")}
+
+
+# -- metrics: known answers -----------------------------------------------------------------------
+def test_success_rate_excludes_unstable_episodes():
+    records = [
+        _record(0, success=True, ssr=1.0, score=100.0),
+        _record(1, ssr=0.5, score=40.0),
+        _record(2, success=True, ssr=1.0, score=100.0, unstable=True),
+        _record(3, ssr=0.0, score=10.0),
+    ]
+    m = group_metrics(records)
+    assert m["episodes"] == 4 and m["unstable"] == 1
+    assert m["sr"] == pytest.approx(100 / 3) and m["ssr"] == pytest.approx(50.0)
+    assert m["score"] == pytest.approx(50.0)
+    assert m["regen_per_episode"] == 2.0 and m["calls_per_episode"] == 12.0
+    assert m["tokens_per_step"] == pytest.approx(4.0) and m["sem_acc"] == pytest.approx(50.0)
+    assert m["latency_ms"] == pytest.approx(6.0)
+
+
+def test_latency_is_weighted_by_replanning_steps():
+    m = group_metrics([_record(0, steps=1, decide_ms=10.0), _record(1, steps=3, decide_ms=2.0)])
+    assert m["decide_ms"] == pytest.approx((10.0 + 3 * 2.0) / 4)
+
+
+def test_transition_delay_on_a_synthetic_tick_list():
+    delays, missed = transition_delays([10, 40, 70], [0, 20, 40, 90])
+    assert delays == [10, 0, 20] and missed == 0
+    assert transition_delays([50, 60], [0, 20, 50]) == ([0], 1)  # no UPDATE after the boundary at 60
+    m = group_metrics([_record(0, boundaries=[10, 40, 70], updates=[0, 20, 40, 90])])
+    assert m["delay_steps"] == pytest.approx(10.0) and m["delay_ms"] == pytest.approx(400.0)
+    assert m["transitions"] == 3 and m["missed_transitions"] == 0
+
+
+def test_oracle_timing_has_zero_delay_by_construction():
+    boundaries = [10, 50, 120]
+    m = group_metrics([_record(0, boundaries=boundaries, updates=[0, *boundaries])])
+    assert m["delay_steps"] == 0.0 and m["delay_ms"] == 0.0
+
+
+def test_model_without_semantic_state_reports_na():
+    rec = _record(0, semantic=False, calls=0, regen=0, tokens=0, updates=[], boundaries=[10])
+    m = group_metrics([rec])
+    assert m["sem_acc"] is None and m["delay_steps"] is None and m["regen_per_episode"] is None
+    table = format_table({"gate": "event", "metrics": {"groups": {"t/std": m}, "overall": m}})
+    assert table.count("n/a") >= 4
+
+
+# -- paired statistics ----------------------------------------------------------------------------
+def test_constant_difference_gives_a_zero_width_interval():
+    b = [_record(s, score=float(s)) for s in range(20)]
+    a = [_record(s, score=float(s) + 5.0) for s in range(20)]
+    d = paired_difference(a, b, metric="score", n_boot=500)
+    assert d["mean"] == d["lo"] == d["hi"] == pytest.approx(5.0) and d["n"] == 20
+
+
+def test_paired_bootstrap_matches_a_direct_computation():
+    rng = np.random.default_rng(1)
+    sa, sb = rng.random(15) < 0.6, rng.random(15) < 0.4
+    a = [_record(s, success=bool(sa[s])) for s in range(15)]
+    b = [_record(s, success=bool(sb[s])) for s in reversed(range(15))]  # order does not matter
+    d = paired_difference({"episodes": a}, b, n_boot=2000, seed=3, ci=0.9)
+    diff = 100.0 * (sa.astype(float) - sb.astype(float))
+    means = diff[np.random.default_rng(3).integers(0, 15, (2000, 15))].mean(1)
+    assert d["mean"] == pytest.approx(diff.mean())
+    assert (d["lo"], d["hi"]) == pytest.approx(tuple(np.quantile(means, [0.05, 0.95])))
+
+
+def test_pairs_with_an_unstable_side_are_dropped():
+    a = [_record(s, success=True, unstable=s == 0) for s in range(4)]
+    b = [_record(s, unstable=s == 1) for s in range(4)]
+    d = paired_difference(a, b, n_boot=100)
+    assert d["n"] == 2 and d["dropped"] == 2 and d["mean"] == 100.0
+
+
+def test_mismatched_seeds_raise():
+    with pytest.raises(ValueError, match=r"same episodes .* 1 only in a"):
+        paired_difference([_record(0), _record(1)], [_record(0), _record(2)])
+
+
+def test_compare_and_compare_table():
+    def result(successes):
+        eps = [_record(s, success=bool(x), ssr=float(x)) for s, x in enumerate(successes)]
+        return {"gate": "g", "episodes": eps, "metrics": summarize(eps)}
+
+    sync, event = result([0, 0, 1, 0]), result([1, 0, 1, 1])
+    c = compare(event, sync, n_boot=200)
+    assert c["overall"]["mean"] == pytest.approx(50.0) and list(c["groups"]) == [f"{TASK}/std"]
+    table = compare_table({"sync": sync, "event": event}, baseline="sync", n_boot=200)
+    assert "| sync | 25.0 | baseline |" in table and "| event | 75.0 | +50.0 [" in table
+    with pytest.raises(ValueError, match="baseline 'oracle'"):
+        compare_table({"sync": sync}, baseline="oracle")
+
+
+# -- real rollouts ----------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    env = make_torchrl_env(TASK)
+    policy = make_policy(env, "tiny", gate="event")
+    path = tmp_path_factory.mktemp("run") / "run"
+    save_policy(policy, path / "checkpoint", extra={"tasks": [TASK]})
+    return path
+
+
+def _cfg(checkpoint, tmp_path, **kw) -> EvalConfig:
+    base = dict(
+        checkpoint=str(checkpoint),
+        episodes=2,
+        max_steps=SHORT,
+        workers=1,
+        out=str(tmp_path / "out"),
+        cache=str(tmp_path / "cache"),
+    )
+    return EvalConfig(**(base | kw))
+
+
+def test_evaluate_writes_records_outputs_and_reuses_the_cache(checkpoint, tmp_path, monkeypatch):
+    rolled = []
+
+    def counting(policy, task, variant, seeds, **kw):
+        rolled.extend(seeds)
+        return run_episodes(policy, task, variant, seeds, **kw)
+
+    monkeypatch.setattr(evaluation_module, "run_episodes", counting)
+    result = evaluate(_cfg(checkpoint, tmp_path), progress=False)
+    assert result["tasks"] == [TASK]  # the checkpoint's recorded tasks
+    assert rolled == SEEDS[:2] and result["timing"]["episodes_run"] == 2
+    rec = result["episodes"][0]
+    assert rec["seed"] == SEEDS[0] and rec["length"] == SHORT and rec["steps"] == 3
+    assert rec["ticks"] == [0, 10, 20] and rec["decisions"][0] == 1 and rec["updates"][0] == 0
+    assert rec["boundaries"] == [10] and len(rec["stage_texts"]) == 2  # "observe the order" ends at 10
+    assert rec["calls"] == rec["steps"] + rec["regen"]  # a decision per step, a generation per UPDATE
+    assert rec["sem_steps"] == 3 and 0 <= rec["sem_correct"] <= 3 and rec["regen"] >= 1
+    assert rec["decide_ms"] > 0 and rec["act_ms"] > 0 and isinstance(rec["unstable"], bool)
+    out = tmp_path / "out"
+    data = json.loads((out / "metrics.json").read_text())
+    assert data["config"]["episodes"] == 2 and len(data["episodes"]) == 2 and "traces" not in data
+    assert data["metrics"]["groups"][f"{TASK}/std"]["episodes"] == 2
+    assert (out / "episodes.csv").read_text().count("\n") == 3
+    assert "| sequence_press |" in (out / "metrics.md").read_text()
+    assert (out / "timelines" / f"{TASK}_std_{SEEDS[0]}.png").stat().st_size > 1000
+
+    again = evaluate(_cfg(checkpoint, tmp_path, episodes=3), progress=False)
+    assert rolled == SEEDS[:3]  # only the new seed ran
+    assert again["timing"]["episodes_cached"] == 2 and again["episodes"][:2] == result["episodes"]
+
+
+def test_records_with_one_worker_depend_only_on_their_seed(checkpoint):
+    policy = load_policy(checkpoint, gate="sync")
+    both = {r["seed"]: (r, t) for r, t in run_episodes(policy, TASK, "std", SEEDS[:2], max_steps=SHORT)}
+    alone = run_episodes(policy, TASK, "std", SEEDS[1:2], max_steps=SHORT)[0]
+    assert _untimed(alone[0]) == _untimed(both[SEEDS[1]][0])
+    assert np.array_equal(alone[1]["actions"], both[SEEDS[1]][1]["actions"])
+
+
+def test_oracle_gate_updates_at_the_observed_boundary(checkpoint):
+    policy = load_policy(checkpoint, gate="oracle")
+    result = evaluate_policy(policy, [TASK], ["std"], SEEDS[:1], max_steps=SHORT)
+    rec = result["episodes"][0]
+    assert rec["boundaries"] == [10] and rec["updates"][:2] == [0, 10]
+    assert result["metrics"]["overall"]["delay_steps"] == 0.0
+    never = evaluate_policy(
+        load_policy(checkpoint, gate="never"), [TASK], ["std"], SEEDS[:1], max_steps=SHORT
+    )
+    m = never["metrics"]["overall"]
+    assert never["episodes"][0]["updates"] == [] and m["delay_steps"] is None and m["missed_transitions"] == 1
+
+
+def test_batched_workers_serve_every_episode(checkpoint):
+    policy = load_policy(checkpoint, gate="event")
+    result = evaluate_policy(policy, [TASK], ["std"], SEEDS, workers=2, max_steps=SHORT)
+    assert [r["seed"] for r in result["episodes"]] == SEEDS
+    assert [r["batch_rows"] for r in result["episodes"]] == [2.0, 2.0, 1.0]
+
+
+@pytest.mark.slow
+def test_parallel_env_workers_give_the_serial_records(checkpoint):
+    policy = load_policy(checkpoint, gate="event")
+    serial = evaluate_policy(policy, [TASK], ["std"], SEEDS, workers=2, max_steps=SHORT)
+    parallel = evaluate_policy(policy, [TASK], ["std"], SEEDS, workers=2, parallel=True, max_steps=SHORT)
+    for a, b in zip(serial["episodes"], parallel["episodes"], strict=True):
+        assert _untimed(a) == _untimed(b)
+
+
+def test_video_replays_the_episode(checkpoint, tmp_path, monkeypatch):
+    policy = load_policy(checkpoint, gate="sync")
+    result = evaluate_policy(policy, [TASK], ["std"], SEEDS[:1], max_steps=20, trace_episodes=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # an unfaithful replay warns
+        paths = write_media(result, tmp_path, size=64, max_steps=20)
+    assert sorted(p.suffix for p in paths) == [".mp4", ".png"] and all(p.stat().st_size > 0 for p in paths)
+    monkeypatch.setitem(sys.modules, "imageio", None)  # imageio missing: Pillow's GIF
+    paths = write_media(result, tmp_path / "gif", size=64, timelines=False, max_steps=20)
+    assert [p.suffix for p in paths] == [".gif"]
+
+
+def test_cli_evaluate_prints_the_table(checkpoint, tmp_path, capsys):
+    args = ["--no-progress", "evaluate", f"checkpoint={checkpoint}", "tasks=[sequence_press]", "episodes=1"]
+    args += [f"max_steps={SHORT}", f"out={tmp_path}", "cache=", "timelines=false", "gate=sync"]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "| sequence_press |" in out and f"written: {tmp_path}" in out
+    assert (tmp_path / "metrics.json").is_file()
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("tasks=[nope]", "unknown task 'nope'"),
+        ("gate=sometimes", "unknown gate spec 'sometimes'"),
+        ("episodes=0", "episodes must be >= 1"),
+        ("checkpoint=/nonexistent/run", "no checkpoint at /nonexistent/run"),
+        ("variants=[hard]", "has no variant 'hard'"),
+    ],
+)
+def test_cli_evaluate_bad_input_names_the_problem(checkpoint, tmp_path, capsys, override, message):
+    args = ["--no-progress", "evaluate", f"checkpoint={checkpoint}", f"out={tmp_path}", "cache=", override]
+    assert main(args) == 2
+    assert message in capsys.readouterr().err
