@@ -233,6 +233,15 @@ def test_oracle_gate_updates_at_the_observed_boundary(checkpoint):
     assert never["episodes"][0]["updates"] == [] and m["delay_steps"] is None and m["missed_transitions"] == 1
 
 
+def test_policy_without_semantic_state_reports_na_in_closed_loop():
+    policy = make_policy(make_torchrl_env(TASK), "tiny", semantic=False)
+    result = evaluate_policy(policy, [TASK], ["std"], SEEDS[:1], max_steps=SHORT)
+    rec, m = result["episodes"][0], result["metrics"]["overall"]
+    assert rec["updates"] == [] and rec["calls"] == 0 and rec["sem_steps"] == 0
+    assert m["sem_acc"] is None and m["delay_steps"] is None and m["sr"] == 0.0
+    assert "n/a" in format_table(result)
+
+
 def test_batched_workers_serve_every_episode(checkpoint):
     policy = load_policy(checkpoint, gate="event")
     result = evaluate_policy(policy, [TASK], ["std"], SEEDS, workers=2, max_steps=SHORT)
