@@ -43,6 +43,7 @@ class QuickstartConfig:
     video: write one video (and timeline) of the first episode under ``event``.
     max_steps: control-step limit of evaluation episodes (0 = the task's own limit).
     threads: torch threads (0 = torch's default).
+    parallel_train: train the two models side by side, one process and one thread each.
     """
 
     out: str = "runs/quickstart"
@@ -58,6 +59,7 @@ class QuickstartConfig:
     video: bool = True
     max_steps: int = 0
     threads: int = 0
+    parallel_train: bool = True
 
 
 def _pretrain_config(cfg: QuickstartConfig, name: str, **model_overrides) -> PretrainConfig:
@@ -76,6 +78,36 @@ def _pretrain_config(cfg: QuickstartConfig, name: str, **model_overrides) -> Pre
     return replace(base, resume=bool(complete_checkpoints(out)))
 
 
+def _train_one(pcfg: PretrainConfig, position: int, progress: bool) -> None:
+    import torch
+
+    torch.set_num_threads(1)
+    if progress:  # one bar line per run
+        from functools import partialmethod
+
+        from tqdm.auto import tqdm
+
+        tqdm.__init__ = partialmethod(tqdm.__init__, position=position, desc=f"pretrain {pcfg.name}")
+    train(pcfg, progress=progress)
+
+
+def _train_side_by_side(configs: list[PretrainConfig], progress: bool) -> None:
+    """Trains the runs in one process each, one torch thread each: on a 2-core machine two
+    single-thread runs side by side finish sooner than the same runs one after the other."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("spawn")
+    print(f"quickstart: pretraining {', '.join(c.name for c in configs)} side by side, one core each")
+    procs = [ctx.Process(target=_train_one, args=(c, i, progress)) for i, c in enumerate(configs)]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join()
+    failed = [c.name for c, p in zip(configs, procs, strict=True) if p.exitcode != 0]
+    if failed:
+        raise RuntimeError(f"pretraining failed for {failed}; see the output above (rerun to resume)")
+
+
 def _trained(pcfg: PretrainConfig) -> bool:
     done = [int(p.name.split("_")[1]) for p in complete_checkpoints(Path(pcfg.out))]
     return bool(done) and max(done) >= pcfg.steps
@@ -92,13 +124,19 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
     configs = {name: _pretrain_config(cfg, name, **kw) for name, kw in runs.items()}
     data = [str(p) for p in dataset_folders(configs["cogwam"], progress)]
     # 2. pretraining, same data and budget
+    todo = []
     for name, pcfg in configs.items():
         pcfg.data = data
         if _trained(pcfg):
             print(f"quickstart: {name} already trained ({pcfg.out})")
-            continue
-        print(f"quickstart: pretraining {name} ({cfg.model}, {cfg.steps} steps)")
-        train(pcfg, progress=progress)
+        else:
+            todo.append(pcfg)
+    if cfg.parallel_train and len(todo) > 1:
+        _train_side_by_side(todo, progress)
+    else:
+        for pcfg in todo:
+            print(f"quickstart: pretraining {pcfg.name} ({cfg.model}, {cfg.steps} steps)")
+            train(pcfg, progress=progress)
     # 3. closed-loop evaluation on held-out seeds
     seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
     cache = out / "eval_cache"

@@ -13,3 +13,4 @@ workers: 10
 video: true
 max_steps: 0           # evaluation episode limit (0 = the task's own)
 threads: 0
+parallel_train: true   # the two models side by side, one core each

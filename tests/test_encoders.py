@@ -75,7 +75,13 @@ def test_state_normalization():
     after, mask2 = enc(state)
     assert torch.equal(mask, mask2)  # the mask is read from the raw state, not the normalised one
     assert not torch.allclose(before, after)
-    torch.testing.assert_close(enc.state_std, std.clamp_min(1e-6))
+    torch.testing.assert_close(enc.state_std, std.clamp_min(0.02))  # STD_FLOOR
+    far = state.clone()
+    far[:, 0] = mean[0] + 1e6  # a wild input is clipped to Z_CLIP standard deviations, not passed on
+    far_out, _ = enc(far)
+    clipped = state.clone()
+    clipped[:, 0] = mean[0] + 10.0 * enc.state_std[0]
+    torch.testing.assert_close(far_out, enc(clipped)[0])
     with pytest.raises(ValueError, match="mean"):
         enc.set_normalization(mean[:-1], std)
 
