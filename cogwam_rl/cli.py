@@ -105,6 +105,16 @@ def _evaluate(overrides: list[str], progress: bool) -> None:
     print(f"written: {result['out']} (metrics.json, episodes.csv, metrics.md{media})")
 
 
+def _compare(overrides: list[str], _: bool) -> None:
+    from cogwam_rl.algos.eval.compare_runs import CompareConfig, compare_evaluations
+
+    cfg = compose("compare", overrides, CompareConfig)
+    table, _ = compare_evaluations(cfg)
+    print(table)
+    if cfg.out:
+        print(f"\nwritten: {cfg.out}")
+
+
 def _quickstart(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.algos.quickstart import QuickstartConfig, run
 
@@ -125,6 +135,7 @@ COMMANDS: dict[str, Command] = {
         "pretrain", "imitation pretraining of the CogWAM policy on demonstrations", _pretrain
     ),
     "evaluate": Command("evaluate", "closed-loop evaluation of a checkpoint (SR, delay, ...)", _evaluate),
+    "compare": Command("compare", "paired comparison of evaluations over the same seeds", _compare),
     "quickstart": Command("quickstart", "the main job (make quickstart)", _quickstart),
 }
 
@@ -204,6 +215,7 @@ def _schemas() -> dict[str, type]:
     from cogwam_rl.algos.bc import PretrainConfig
     from cogwam_rl.algos.bench_policy import BenchPolicyConfig
     from cogwam_rl.algos.eval import EvalConfig
+    from cogwam_rl.algos.eval.compare_runs import CompareConfig
     from cogwam_rl.algos.quickstart import QuickstartConfig
     from cogwam_rl.algos.teacher import TeacherConfig
     from cogwam_rl.envs.bench import BenchEnvConfig
@@ -222,6 +234,7 @@ def _schemas() -> dict[str, type]:
         "bench_policy": BenchPolicyConfig,
         "teacher": TeacherConfig,
         "pretrain": PretrainConfig,
+        "compare": CompareConfig,
         "evaluate": EvalConfig,
     }
 

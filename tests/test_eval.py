@@ -293,3 +293,27 @@ def test_cli_evaluate_bad_input_names_the_problem(checkpoint, tmp_path, capsys, 
     args = ["--no-progress", "evaluate", f"checkpoint={checkpoint}", f"out={tmp_path}", "cache=", override]
     assert main(args) == 2
     assert message in capsys.readouterr().err
+
+
+def test_compare_command_tables_paired_differences(tmp_path):
+    from cogwam_rl.algos.eval import summarize
+    from cogwam_rl.algos.eval.compare_runs import CompareConfig, compare_evaluations
+    from cogwam_rl.atomic import write_json_atomic
+
+    def save(name, successes):
+        records = [_record(seed=i, success=s) for i, s in enumerate(successes)]
+        write_json_atomic(
+            tmp_path / name / "metrics.json", {"episodes": records, "metrics": summarize(records)}
+        )
+        return str(tmp_path / name)
+
+    a = save("event", [True, True, False, True])
+    b = save("no_state", [False, True, False, False])
+    out = tmp_path / "cmp.md"
+    table, diffs = compare_evaluations(CompareConfig(evals=[b, a], baseline="no_state", out=str(out)))
+    assert diffs["event"]["overall"]["mean"] == pytest.approx(50.0)  # 3/4 - 1/4, in points
+    assert "baseline" in table and out.is_file() and out.with_suffix(".json").is_file()
+    with pytest.raises(ValueError, match="at least two"):
+        compare_evaluations(CompareConfig(evals=[a]))
+    with pytest.raises(ValueError, match="no evaluation"):
+        compare_evaluations(CompareConfig(evals=[a, str(tmp_path / "missing")]))

@@ -1,0 +1,64 @@
+"""``cogwam-rl compare``: one table of several evaluations (gates, checkpoints) over the same episodes,
+with paired bootstrap intervals of the SR (or another metric) difference to a baseline."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from cogwam_rl.atomic import write_json_atomic, write_text_atomic
+
+from .metrics import compare
+from .report import compare_table
+
+
+@dataclass
+class CompareConfig:
+    """Attributes:
+    evals: evaluation output folders (each with ``metrics.json``) or ``metrics.json`` files.
+    names: a label per evaluation (default: the folder names).
+    baseline: the label the others are compared with (default: the first).
+    metric: ``success`` (SR), ``ssr`` or ``score``.
+    n_boot / seed / ci: the bootstrap.
+    out: markdown file to write ('' = print only); a ``.json`` with the differences is written beside it.
+    """
+
+    evals: list[str] = field(default_factory=list)
+    names: list[str] = field(default_factory=list)
+    baseline: str = ""
+    metric: str = "success"
+    n_boot: int = 10000
+    seed: int = 0
+    ci: float = 0.95
+    out: str = ""
+
+
+def load_evaluation(path: str | Path) -> dict:
+    """The result dict of ``cogwam-rl evaluate`` from its folder or ``metrics.json``."""
+    path = Path(path)
+    file = path / "metrics.json" if path.is_dir() else path
+    if not file.is_file():
+        raise ValueError(f"no evaluation at {path} (expected metrics.json)")
+    result = json.loads(file.read_text())
+    if "episodes" not in result:
+        raise ValueError(f"{file} holds no episode records; is it an evaluation's metrics.json?")
+    return result
+
+
+def compare_evaluations(cfg: CompareConfig) -> tuple[str, dict]:
+    """``(markdown table, {name: paired difference to the baseline, overall and per task})``."""
+    if len(cfg.evals) < 2:
+        raise ValueError(f"compare needs at least two evaluations, got {len(cfg.evals)}")
+    names = list(cfg.names) or [Path(p).name for p in cfg.evals]
+    if len(names) != len(cfg.evals) or len(set(names)) != len(names):
+        raise ValueError(f"names must be one distinct label per evaluation, got {names} for {cfg.evals}")
+    results = {n: load_evaluation(p) for n, p in zip(names, cfg.evals, strict=True)}
+    baseline = cfg.baseline or names[0]
+    kw = dict(metric=cfg.metric, n_boot=cfg.n_boot, seed=cfg.seed, ci=cfg.ci)
+    table = compare_table(results, baseline, **kw)
+    diffs = {n: compare(r, results[baseline], **kw) for n, r in results.items() if n != baseline}
+    if cfg.out:
+        write_text_atomic(cfg.out, table + "\n")
+        write_json_atomic(Path(cfg.out).with_suffix(".json"), {"baseline": baseline, "differences": diffs})
+    return table, diffs
