@@ -66,6 +66,27 @@ class CogWAMModel(nn.Module):
         else:
             self.teacher = RandomTeacher(spec.image_size, cfg.teacher_dim, cfg.image_patch)
 
+        # action normalisation (Sec. 3.5 trains flow matching on normalised chunks): identity until a
+        # trainer sets the demonstrations' statistics; they travel in the state dict
+        self.register_buffer("action_mean", torch.zeros(cfg.action_dim))
+        self.register_buffer("action_std", torch.ones(cfg.action_dim))
+
+    def set_action_normalization(self, mean: torch.Tensor, std: torch.Tensor, floor: float = 0.05) -> None:
+        """Flow matching then runs on ``(action - mean) / std`` (``std`` clamped to ``floor``, so a dim the
+        demonstrations never move maps to 0 instead of dividing by zero). Shapes ``[action_dim]``."""
+        if mean.shape != self.action_mean.shape or std.shape != self.action_std.shape:
+            raise ValueError(f"action statistics must have shape {tuple(self.action_mean.shape)}")
+        self.action_mean.copy_(mean)
+        self.action_std.copy_(std.clamp_min(floor))
+
+    def normalize_action(self, action: torch.Tensor) -> torch.Tensor:
+        """``[..., A]`` env actions -> the flow-matching space."""
+        return (action - self.action_mean) / self.action_std
+
+    def denormalize_action(self, x: torch.Tensor) -> torch.Tensor:
+        """``[..., A]`` flow-matching samples -> env actions (not clipped)."""
+        return x * self.action_std + self.action_mean
+
     def num_parameters(self) -> dict[str, int]:
         def count(m: nn.Module) -> int:
             return sum(p.numel() for p in m.parameters())
@@ -183,6 +204,7 @@ class CogWAMPolicy(TensorDictModuleBase):
             return self.model.mot(z, h_act, x, tau, context_mask=z_mask)[1]
 
         chunk = euler_sample(velocity, noise, steps=self.cfg.fm_inference_steps, shift=self.cfg.fm_shift)
+        chunk = self.model.denormalize_action(chunk)
         act_ms = (time.perf_counter() - t2) * 1e3
         td.set(keys.ACTION, chunk.clamp(-1.0, 1.0).float().cpu())
         td.set(keys.GATE_DECISION, update.long())

@@ -176,6 +176,10 @@ def test_a_short_run_writes_its_outputs_and_loads_as_a_policy(folder, tmp_path):
     assert meta["extra"]["step"] == 8 and meta["extra"]["tasks"] == ["sequence_press"]
     mean = torch.tensor(meta["extra"]["state_stats"]["mean"])
     assert torch.allclose(policy.model.encoder.state_encoder.state_mean, mean)
+    net = policy.model  # flow matching runs on normalised actions, with the demonstrations' statistics
+    assert not torch.equal(net.action_std, torch.ones_like(net.action_std))
+    a = torch.rand(3, 25, 12) * 2 - 1
+    torch.testing.assert_close(net.denormalize_action(net.normalize_action(a)), a)
     with pytest.raises(ValueError, match="resume=true"):
         train(_cfg(folder, out, steps=8), progress=False)
 

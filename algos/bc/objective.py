@@ -73,7 +73,7 @@ def physical_losses(
     z, z_mask, ctx = encode_inputs(model, batch)
     h_world, h_act = model.planner.queries(semantic_cache(model, ctx, batch))
     b = z.shape[0]
-    actions = batch.get(keys.ACTION)
+    actions = model.normalize_action(batch.get(keys.ACTION))  # flow matching on normalised chunks
     eps_a = torch.randn(actions.shape, generator=generator)
     tau_a = sample_train_tau(
         b, shift=model.cfg.fm_shift, num_train_timesteps=model.cfg.fm_train_timesteps, generator=generator

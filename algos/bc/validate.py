@@ -57,7 +57,7 @@ def sample_chunks(model: CogWAMModel, batch, noise: torch.Tensor) -> torch.Tenso
         return model.mot(z, h_act, x, tau, context_mask=z_mask)[1]
 
     steps, shift = model.cfg.fm_inference_steps, model.cfg.fm_shift
-    return euler_sample(velocity, noise, steps=steps, shift=shift).clamp(-1.0, 1.0)
+    return model.denormalize_action(euler_sample(velocity, noise, steps=steps, shift=shift)).clamp(-1.0, 1.0)
 
 
 def gaussian_reverse_kl(
