@@ -49,7 +49,7 @@ class QuickstartConfig:
     out: str = "runs/quickstart"
     tasks: list[str] = field(default_factory=lambda: ["sequence_press"])
     model: str = "small"
-    steps: int = 1500
+    steps: int = 1000
     batch_size: int = 32
     demo_episodes: int = 100
     episodes: int = 20
@@ -87,7 +87,7 @@ def _train_one(pcfg: PretrainConfig, position: int, progress: bool) -> None:
 
         from tqdm.auto import tqdm
 
-        tqdm.__init__ = partialmethod(tqdm.__init__, position=position, desc=f"pretrain {pcfg.name}")
+        tqdm.__init__ = partialmethod(tqdm.__init__, position=position)
     train(pcfg, progress=progress)
 
 

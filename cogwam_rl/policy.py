@@ -44,6 +44,7 @@ from .tokenizer import Tokenizer
 from .world_action import WorldActionMoT
 
 TIMING_DECIDE = ("timing", "decide_ms")
+OPTIONAL_BUFFERS = ("action_mean", "action_std")  # absent from checkpoints written before they existed
 TIMING_GENERATE = ("timing", "generate_ms")
 TIMING_ACT = ("timing", "act_ms")
 
@@ -352,6 +353,7 @@ def load_policy(
         missing, unexpected = net.load_state_dict(state, strict=False)
     except RuntimeError as err:  # shape mismatches
         raise ValueError(f"checkpoint {path} does not fit its model config: {err}") from None
+    missing = [k for k in missing if k not in OPTIONAL_BUFFERS]  # older checkpoints: identity
     if missing or unexpected:
         raise ValueError(
             f"checkpoint {path} does not fit its model: missing {missing}, unexpected {unexpected}"

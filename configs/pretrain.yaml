@@ -8,14 +8,16 @@ data: []                # dataset folders; empty = generate demo_episodes per ta
 tasks: []               # empty = every task of the data (all tasks when generating)
 variants: [std]
 demo_episodes: 100
-demo_noise: 0.0
+demo_noise: 0.1        # DART: executed actions get this noise, the expert's clean action is recorded
 steps: 2000
 batch_size: 32
-semantic_counts: [2, 2, 2]   # UPDATE / hard KEEP / random KEEP (paper)
+semantic_counts: [8, 4, 4]   # UPDATE / hard KEEP / random KEEP (paper: 2 / 2 / 2; see lambda_sem)
 future_stride: 16
 objective:
   lambda_world: 1.0
-  lambda_sem: 0.005      # paper default
+  lambda_sem: 1.0        # paper: 0.005, for a pretrained VLM that can already read. From scratch the
+                         # semantic head needs the weight: sequence_press, tiny, 1000 steps: val subtask
+                         # match 0.22 at 0.005 with 2/2/2 samples, 0.33-0.56 at 1.0 with 8/4/4
   gen_on_keep: 0.25
 optim:
   lr_planner: 5.0e-4     # everything trains from scratch here (paper: 1e-5 for a pretrained VLM)

@@ -3,7 +3,7 @@
 out: runs/quickstart
 tasks: [sequence_press]
 model: small
-steps: 1500            # per model; scale up with steps=..., tasks=[...], model=...
+steps: 1000            # per model; scale up with steps=..., tasks=[...], model=...
 batch_size: 32
 demo_episodes: 100
 episodes: 20           # held-out evaluation seeds per task

@@ -48,13 +48,16 @@ class PretrainConfig:
         ``tasks`` x ``variants`` with ``demo_episodes`` each into ``data/demos-<tasks>-<variants>-<n>``
         (resumable, reused when complete).
     tasks: train on these tasks (empty = every task of the data; all tasks when generating).
-    variants / demo_episodes / demo_noise: what to generate when ``data`` is empty.
+    variants / demo_episodes / demo_noise: what to generate when ``data`` is empty (``demo_noise``: DART
+        noise on the executed action, the clean expert action is recorded).
     model: the model group (``model=small``, ``model.semantic=false``, ...).
     steps: optimisation steps.
     batch_size: physical batch (frames).
-    semantic_counts: semantic batch, UPDATE / hard KEEP / random KEEP (paper: 2 / 2 / 2).
+    semantic_counts: semantic batch, UPDATE / hard KEEP / random KEEP (paper: 2 / 2 / 2; 8 / 4 / 4 here).
     future_stride: frames to the world target (paper: 16).
-    objective: the loss weights (``lambda_world``, ``lambda_sem``, ``gen_on_keep``).
+    objective: the loss weights (``lambda_world``, ``lambda_sem``, ``gen_on_keep``). ``lambda_sem`` is 1.0
+        here, not the paper's 0.005: the paper fine-tunes a VLM that can already read, these models learn
+        reading the scene from scratch (``configs/pretrain.yaml`` gives the measurement).
     optim: optimiser and learning-rate schedule.
     rho: scheduled-sampling ramp, ``[[progress, rho], ...]`` (paper: 0 until 60%, 0.2 at 80%, 0.5 at 100%);
         ``[]`` turns it off.
@@ -74,13 +77,13 @@ class PretrainConfig:
     tasks: list[str] = field(default_factory=list)
     variants: list[str] = field(default_factory=lambda: ["std"])
     demo_episodes: int = 100
-    demo_noise: float = 0.0
+    demo_noise: float = 0.1
     model: ModelConfig = field(default_factory=ModelConfig)
     steps: int = 2000
     batch_size: int = 32
-    semantic_counts: list[int] = field(default_factory=lambda: [2, 2, 2])
+    semantic_counts: list[int] = field(default_factory=lambda: [8, 4, 4])
     future_stride: int = 16
-    objective: ObjectiveConfig = field(default_factory=ObjectiveConfig)
+    objective: ObjectiveConfig = field(default_factory=lambda: ObjectiveConfig(lambda_sem=1.0))
     optim: OptimConfig = field(default_factory=OptimConfig)
     rho: list[list[float]] = field(default_factory=lambda: [list(p) for p in PAPER_RHO])
     ss_mode: str = "greedy"

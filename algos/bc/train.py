@@ -248,7 +248,7 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
         f"pretrain: {len(train_ds)} frames of {', '.join(train_ds.tasks)}; "
         f"{n_params['trainable']:,} parameters"
     )
-    bar = _bar(progress, cfg.steps, start)
+    bar = _bar(progress, cfg.steps, start, cfg.name)
     t0, last_val = time.perf_counter(), {}
     model.train()
     for step in range(start, cfg.steps):
@@ -370,9 +370,9 @@ def _log(logger, row: dict, step: int) -> None:
             logger.log_scalar(key, float(value), step=step)
 
 
-def _bar(progress: bool, total: int, start: int):
+def _bar(progress: bool, total: int, start: int, name: str):
     if not progress:
         return None
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, initial=start, desc="pretrain", unit="step", dynamic_ncols=True)
+    return tqdm(total=total, initial=start, desc=f"pretrain {name}", unit="step", dynamic_ncols=True)
