@@ -287,3 +287,15 @@ def test_data_from_several_folders_is_concatenated(folder, tmp_path):
     assert len(only) == len(a)
     with pytest.raises(ValueError, match="no episodes of"):
         DemoDataset(folder, "train", tasks=["drawer"])
+
+
+def test_pretrain_config_composes_model_group_presets_and_field_overrides():
+    from cogwam_rl.config import ConfigError, compose
+
+    cfg = compose("pretrain", ["model=tiny", "model.semantic=false", "steps=7"], PretrainConfig)
+    assert cfg.model.name == "tiny" and cfg.model.semantic is False and cfg.steps == 7
+    preset = compose("pretrain", ["experiment=suite_small_action_only"], PretrainConfig)
+    assert preset.name == "suite_small_action_only" and preset.model.name == "small"
+    assert preset.model.semantic is False and preset.model.world is False
+    with pytest.raises(ConfigError, match="model.semantc"):
+        compose("pretrain", ["model.semantc=false"], PretrainConfig)
