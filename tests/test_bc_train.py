@@ -120,6 +120,18 @@ def test_trimming_the_padding_changes_no_loss(folder):
         assert float(trimmed[k]) == pytest.approx(float(full[k]), rel=1e-5, abs=1e-6)
 
 
+def test_trimming_the_generation_targets_changes_no_semantic_loss(folder):
+    ds = DemoDataset(folder, "train")
+    model = _model(ds)
+    sem = ds.semantic_batch(generator=torch.Generator().manual_seed(4))
+    full = semantic_losses(model, sem.clone(), ObjectiveConfig(), torch.Generator().manual_seed(5))
+    cut = trim_padding(sem.clone())
+    assert cut.get(("target", "generation")).shape[1] < sem.get(("target", "generation")).shape[1]
+    trimmed = semantic_losses(model, cut, ObjectiveConfig(), torch.Generator().manual_seed(5))
+    for k in full:
+        assert float(trimmed[k]) == pytest.approx(float(full[k]), rel=1e-5, abs=1e-6)
+
+
 def test_generation_loss_ignores_keep_targets_when_gen_on_keep_is_zero(folder):
     ds = DemoDataset(folder, "train")
     model = _model(ds)

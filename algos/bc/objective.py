@@ -150,15 +150,18 @@ def total_loss(
 
 
 def trim_padding(batch: TensorDictBase) -> TensorDictBase:
-    """Cuts the padded token columns no row of the batch uses (instruction, memory, subtask), in place.
+    """Cuts the padded token columns no row of the batch uses (instruction, memory, subtask, generation
+    target), in place.
 
     Exact: planner positions count real tokens only and padding is never a key, so the outputs do not
-    change; the planner just runs fewer columns (the memory is padded to 96 ids, rarely over 30 used).
+    change; the planner just runs fewer columns (memory and generation targets are padded to 96 ids and rarely
+    use 30).
     """
     for ids_key, len_key in (
         (keys.INSTRUCTION, keys.INSTRUCTION_LEN_KEY),
         (keys.SEM_MEMORY, keys.SEM_MEMORY_LEN),
         (keys.SEM_SUBTASK, keys.SEM_SUBTASK_LEN),
+        (("target", "generation"), ("target", "generation_len")),
     ):
         if ids_key in batch.keys(True, True):
             width = max(1, int(batch.get(len_key).max()))
