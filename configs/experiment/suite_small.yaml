@@ -6,8 +6,8 @@ name: suite_small
 tasks: []
 variants: [std]
 demo_episodes: 100
-steps: 1500
+steps: 1200
 batch_size: 32
 val:
-  every: 750
-checkpoint_every: 500
+  every: 600
+checkpoint_every: 400

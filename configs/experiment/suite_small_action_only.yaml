@@ -5,11 +5,11 @@ name: suite_small_action_only
 tasks: []
 variants: [std]
 demo_episodes: 100
-steps: 1500
+steps: 1200
 batch_size: 32
 val:
-  every: 750
-checkpoint_every: 500
+  every: 600
+checkpoint_every: 400
 model:
   semantic: false
   world: false
