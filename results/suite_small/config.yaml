@@ -1,0 +1,82 @@
+name: suite_small
+data:
+- data/demos-all-std-100-noise0.1
+tasks: []
+variants:
+- std
+demo_episodes: 100
+demo_noise: 0.1
+model:
+  name: small
+  d_model: 128
+  n_layers: 4
+  n_heads: 4
+  ffn_mult: 4
+  world_width: 96
+  action_width: 128
+  mot_layers: 4
+  mot_heads: 4
+  mot_head_dim: 32
+  n_world_queries: 16
+  horizon: 25
+  action_dim: 12
+  teacher_dim: 32
+  image_patch: 8
+  max_new_tokens: 96
+  fm_shift: 5.0
+  fm_train_timesteps: 1000
+  fm_inference_steps: 20
+  semantic: true
+  world: true
+  shared_query: false
+  decision_threshold: 0.5
+  dropout: 0.0
+  teacher_path: ''
+  gen_on_keep: 0.25
+steps: 1200
+batch_size: 32
+semantic_counts:
+- 8
+- 4
+- 4
+future_stride: 16
+objective:
+  lambda_world: 1.0
+  lambda_sem: 1.0
+  gen_on_keep: 0.25
+optim:
+  lr_planner: 0.0005
+  lr_queries: 0.0005
+  lr_world_action: 0.0005
+  betas:
+  - 0.9
+  - 0.95
+  eps: 1.0e-08
+  weight_decay: 1.0e-08
+  warmup_steps: 200
+  lr_floor: 5.0e-07
+  clip_norm: 1.0
+rho:
+- - 0.6
+  - 0.0
+- - 0.8
+  - 0.2
+- - 1.0
+  - 0.5
+ss_mode: greedy
+val:
+  every: 600
+  frames: 128
+  samples: 4
+  sigma: 0.1
+  decision_points: 512
+  generations: 48
+  batch_size: 64
+log_every: 25
+checkpoint_every: 400
+keep_checkpoints: 2
+logger: csv
+out: ''
+resume: false
+seed: 0
+threads: 1
