@@ -73,9 +73,11 @@ def dataset_folders(cfg: PretrainConfig, progress: bool = True) -> list[Path]:
     return [out]
 
 
-def load_data(cfg: PretrainConfig, progress: bool = True) -> tuple[DemoDataset, DemoDataset | None]:
-    """``(train, val)`` over every folder, restricted to ``cfg.tasks``; ``val`` is None when no held-out
-    episode exists (validation is then skipped)."""
+def load_data(
+    cfg: PretrainConfig, progress: bool = True
+) -> tuple[DemoDataset, DemoDataset | None, list[Path]]:
+    """``(train, val, folders)`` over every folder, restricted to ``cfg.tasks``; ``val`` is None when no
+    held-out episode exists (validation is then skipped)."""
     folders = dataset_folders(cfg, progress)
     tasks = list(cfg.tasks) or None
     train = DemoDataset.concat([DemoDataset(p, "train", tasks=tasks) for p in folders])
@@ -86,7 +88,7 @@ def load_data(cfg: PretrainConfig, progress: bool = True) -> tuple[DemoDataset, 
     except ValueError as err:
         print(f"pretrain: no validation ({err})")
         val = None
-    return train, val
+    return train, val, folders
 
 
 # -- model and optimiser -----------------------------------------------------------------------------
@@ -223,7 +225,7 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     existing = complete_checkpoints(out)
     if existing and not cfg.resume:
         raise ValueError(f"{out} already holds a run; pass resume=true to continue it or choose another out=")
-    train_ds, val_ds = load_data(cfg, progress)
+    train_ds, val_ds, folders = load_data(cfg, progress)
     model = build_model(cfg, train_ds)
     opt = make_optimizer(model, cfg)
     g = torch.Generator().manual_seed(cfg.seed)
@@ -239,10 +241,9 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     spec = BatchSpec(
         horizon=model.cfg.horizon, future_stride=cfg.future_stride, semantic_counts=tuple(cfg.semantic_counts)
     )
-    extra = {"tasks": train_ds.tasks, "data": [str(p) for p in dataset_folders(cfg, False)]}
-    extra["state_stats"] = {
-        k: v.tolist() for k, v in zip(("mean", "std"), train_ds.state_stats(), strict=True)
-    }
+    enc = model.encoder.state_encoder  # the statistics the model normalises with (std floored)
+    extra = {"tasks": train_ds.tasks, "data": [str(p) for p in folders]}
+    extra["state_stats"] = {"mean": enc.state_mean.tolist(), "std": enc.state_std.tolist()}
     n_params = model.num_parameters()
     print(
         f"pretrain: {len(train_ds)} frames of {', '.join(train_ds.tasks)}; "
