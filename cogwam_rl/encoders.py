@@ -79,6 +79,7 @@ def split_state(state: Tensor, layout: StateLayoutSpec) -> tuple[Tensor, Tensor,
 STD_FLOOR = 0.02
 Z_CLIP = 10.0
 
+
 class _Encoder(nn.Module):
     def num_parameters(self) -> int:
         """Number of parameters."""

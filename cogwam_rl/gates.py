@@ -14,7 +14,12 @@ spec               UPDATE when
 ``oracle_state``   same timing as ``oracle``, but the env's true state is written (upper bound of
                    perfect semantics; no generation)
 ``never``          never, not even the first decision: the reset state stays
+``sb3:<path>``     an exported gate network (``cogwam-rl finetune algo=sb3``) on the decision
+                   features says UPDATE (argmax of its logits / Q-values); ``<path>``: its folder
 =================  ===========================================================================
+
+Learned gates in code: :class:`ActorGate` wraps a TorchRL actor over ``("gate", "features")`` (the
+``ProbabilisticActor`` of ``ppo_gate``) and records the log-probability of the decision taken.
 
 Every gate but ``never`` forces an UPDATE on the first decision of an episode (``t < offset``: there is
 no previous state to keep).
@@ -36,11 +41,13 @@ class GateInput:
         n_decisions: decisions already taken in the episode ``[B]`` (0 = first).
         logits: the decision head's KEEP/UPDATE logits ``[B, 2]``.
         stage_changed: the env's true stage changed during the last tick ``[B]`` (oracles only).
+        features: the decision slot's features ``[B, d_model]`` (learned gates).
     """
 
     n_decisions: torch.Tensor
     logits: torch.Tensor
     stage_changed: torch.Tensor | None = None
+    features: torch.Tensor | None = None
 
 
 class Gate(abc.ABC):
@@ -59,6 +66,15 @@ class Gate(abc.ABC):
     @abc.abstractmethod
     def decide(self, inp: GateInput) -> torch.Tensor:
         """UPDATE decisions before the forced first UPDATE."""
+
+    def step(self, inp: GateInput) -> tuple[torch.Tensor, dict]:
+        """``(decisions [B] bool, extra output keys)``: what the policy calls (extras: e.g. log-probs)."""
+        return self(inp), {}
+
+    @property
+    def cache_key(self) -> str:
+        """What evaluation caches key on: the spec, plus the weights' hash for learned gates."""
+        return self.spec
 
     def __repr__(self) -> str:
         return f"Gate({self.spec!r})"
@@ -119,7 +135,61 @@ class NeverGate(Gate):
         return torch.zeros_like(inp.n_decisions, dtype=torch.bool)
 
 
-GATE_NAMES = ("sync", "async:<n>", "event[:<p>]", "oracle", "oracle_state", "never")
+class ActorGate(Gate):
+    """Decisions from a TorchRL actor reading ``("gate", "features")``.
+
+    The actor writes ``("gate", "logits")`` and ``("gate", "decision")`` (e.g. a ``ProbabilisticActor``
+    with a categorical over KEEP/UPDATE: sampled under ``ExplorationType.RANDOM``, the mode otherwise).
+    :meth:`step` returns the logits and the log-probability of the decision actually taken (a forced first
+    UPDATE included), so a PPO loss that re-runs the actor on the stored features recovers it exactly.
+    """
+
+    def __init__(self, actor, spec: str = "actor") -> None:
+        self.actor, self.spec = actor, spec
+
+    def step(self, inp: GateInput) -> tuple[torch.Tensor, dict]:
+        from tensordict import TensorDict
+
+        from . import keys
+
+        if inp.features is None:
+            raise ValueError(f"the {self.spec} gate needs the decision features")
+        td = TensorDict({keys.GATE_FEATURES: inp.features}, batch_size=[inp.features.shape[0]])
+        td = self.actor(td)
+        logits = td.get(keys.GATE_LOGITS).float()
+        update = td.get(keys.GATE_DECISION).reshape(-1).bool()
+        if self.forces_first:
+            update = update | (inp.n_decisions.reshape(-1) == 0)
+        log_prob = torch.log_softmax(logits, dim=-1).gather(-1, update.long().unsqueeze(-1)).squeeze(-1)
+        return update, {keys.GATE_LOGITS: logits.detach(), keys.GATE_LOG_PROB: log_prob.detach()}
+
+    def decide(self, inp: GateInput) -> torch.Tensor:
+        return self.step(inp)[0]
+
+
+class NetGate(Gate):
+    """UPDATE where an exported gate network's output on the features is larger for UPDATE (argmax of
+    logits or Q-values; ``sb3:<path>``). The network is a :class:`~cogwam_rl.gate_net.GateNet`."""
+
+    def __init__(self, path: str) -> None:
+        from .gate_net import load_gate_net
+
+        self.net, self.meta = load_gate_net(path)
+        self.spec = f"sb3:{path}"
+
+    @property
+    def cache_key(self) -> str:
+        return f"sb3:{self.meta['sha256']}"
+
+    def decide(self, inp: GateInput) -> torch.Tensor:
+        if inp.features is None:
+            raise ValueError(f"the {self.spec} gate needs the decision features")
+        with torch.no_grad():
+            out = self.net(inp.features.float())
+        return out.argmax(-1) == 1
+
+
+GATE_NAMES = ("sync", "async:<n>", "event[:<p>]", "oracle", "oracle_state", "never", "sb3:<path>")
 
 
 def parse_gate(spec: str | Gate) -> Gate:
@@ -140,6 +210,8 @@ def parse_gate(spec: str | Gate) -> Gate:
             return OracleStateGate()
         if name == "never" and not arg:
             return NeverGate()
+        if name == "sb3" and arg:
+            return NetGate(arg)
     except ValueError as err:
         raise ValueError(f"bad gate spec {spec!r}: {err}") from None
     raise ValueError(f"unknown gate spec {spec!r}; valid: {', '.join(GATE_NAMES)}")

@@ -22,7 +22,7 @@ counters are written every step.
 from __future__ import annotations
 
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import torch
 from tensordict import TensorDictBase
@@ -47,6 +47,21 @@ TIMING_DECIDE = ("timing", "decide_ms")
 OPTIONAL_BUFFERS = ("action_mean", "action_std")  # absent from checkpoints written before they existed
 TIMING_GENERATE = ("timing", "generate_ms")
 TIMING_ACT = ("timing", "act_ms")
+
+
+@dataclass
+class Decision:
+    """What :meth:`CogWAMPolicy.decide` computed for a batch: the encoded observation ``z``, the context
+    cache ``ctx`` ([Z | instruction]), the semantic cache ``cache`` (ctx + S_{t-}), ``sem`` = S_{t-}
+    and the gate's input (logits and features)."""
+
+    z: torch.Tensor
+    z_mask: torch.Tensor | None
+    ctx: object
+    cache: object
+    sem: tuple[torch.Tensor, ...] = ()
+    gate_input: GateInput | None = None
+    decide_ms: float = 0.0
 
 
 class CogWAMModel(nn.Module):
@@ -167,6 +182,14 @@ class CogWAMPolicy(TensorDictModuleBase):
         return {c: td.get(keys.image_key(c)).to(self.device) for c in self.policy_spec.cameras}
 
     def _step(self, td: TensorDictBase) -> None:
+        decision = self.decide(td)
+        update, extras = self.gate.step(decision.gate_input)
+        self.act(td, decision, update.cpu(), extras)
+
+    def decide(self, td: TensorDictBase) -> Decision:
+        """Stage 1 for a flat ``[B]`` tensordict: encoding, context and the KEEP/UPDATE logits and features
+        (no gate, no writes). :class:`~cogwam_rl.envs.GateEnv` calls it, lets an outside learner choose,
+        then calls :meth:`act`."""
         dev, b = self.device, td.batch_size[0]
         t0 = time.perf_counter()
         state = td.get(keys.STATE).to(dev) if keys.STATE in td.keys(True, True) else None
@@ -175,31 +198,51 @@ class CogWAMPolicy(TensorDictModuleBase):
         ctx = planner.encode_context(
             z, z_mask, td.get(keys.INSTRUCTION).to(dev), td.get(keys.INSTRUCTION_LEN_KEY).to(dev)
         )
-        update = torch.zeros(b, dtype=torch.bool)
-        logits = torch.zeros(b, 2)
-        features = torch.zeros(b, self.cfg.d_model)
+        out = Decision(z=z, z_mask=z_mask, ctx=ctx, cache=ctx)
+        if self.cfg.semantic:
+            out.sem = self._semantic(td, dev)
+            out.cache = planner.extend(ctx, *out.sem)
+            logits, features = planner.decide(out.cache)
+            out.gate_input = GateInput(
+                n_decisions=td.get(keys.N_DECISIONS),
+                logits=logits.float().cpu(),
+                stage_changed=td.get(keys.STAGE_CHANGED, None),
+                features=features.float().cpu(),
+            )
+        else:
+            out.gate_input = GateInput(
+                n_decisions=torch.zeros(b, dtype=torch.int64),
+                logits=torch.zeros(b, 2),
+                features=torch.zeros(b, self.cfg.d_model),
+            )
+        out.decide_ms = (time.perf_counter() - t0) * 1e3
+        return out
+
+    def act(
+        self,
+        td: TensorDictBase,
+        decision: Decision,
+        update: torch.Tensor,
+        extras: dict | None = None,
+    ) -> None:
+        """Stages 3-4: regenerate the UPDATE rows, write the state and counters, sample the chunk; writes
+        every output key (``extras``: more gate outputs, e.g. ``("gate", "log_prob")``)."""
+        dev, b = self.device, td.batch_size[0]
+        planner, cache = self.model.planner, decision.cache
+        update = update.bool().reshape(b) if self.cfg.semantic else torch.zeros(b, dtype=torch.bool)
         gen_ms = 0.0
         if self.cfg.semantic:
-            sem = self._semantic(td, dev)
-            cache = planner.extend(ctx, *sem)
-            logits, features = planner.decide(cache)
-            n_dec = td.get(keys.N_DECISIONS)
-            changed = td.get(keys.STAGE_CHANGED, None)
-            update = self.gate(GateInput(n_decisions=n_dec, logits=logits.cpu(), stage_changed=changed)).cpu()
-            decide_ms = (time.perf_counter() - t0) * 1e3
             t1 = time.perf_counter()
-            new_sem, n_tokens, n_trunc, n_fail = self._regenerate(td, cache, sem, update)
+            new_sem, n_tokens, n_trunc, n_fail = self._regenerate(td, cache, decision.sem, update)
             if update.any():
-                cache = planner.extend(ctx, *(x.to(dev) for x in new_sem))
+                cache = planner.extend(decision.ctx, *(x.to(dev) for x in new_sem))
                 write_update(td, update, *new_sem)
-            gen_ms = (time.perf_counter() - t1) * 1e3 if update.any() else 0.0
+                gen_ms = (time.perf_counter() - t1) * 1e3
             self._count(td, update, n_tokens, n_trunc, n_fail)
-        else:
-            cache = ctx
-            decide_ms = (time.perf_counter() - t0) * 1e3
         t2 = time.perf_counter()
         _, h_act = planner.queries(cache)
         noise = torch.randn(b, self.cfg.horizon, self.cfg.action_dim, generator=self.generator).to(dev)
+        z, z_mask = decision.z, decision.z_mask
 
         def velocity(x: torch.Tensor, tau: torch.Tensor) -> torch.Tensor:
             return self.model.mot(z, h_act, x, tau, context_mask=z_mask)[1]
@@ -207,11 +250,15 @@ class CogWAMPolicy(TensorDictModuleBase):
         chunk = euler_sample(velocity, noise, steps=self.cfg.fm_inference_steps, shift=self.cfg.fm_shift)
         chunk = self.model.denormalize_action(chunk)
         act_ms = (time.perf_counter() - t2) * 1e3
+        inp = decision.gate_input
         td.set(keys.ACTION, chunk.clamp(-1.0, 1.0).float().cpu())
         td.set(keys.GATE_DECISION, update.long())
-        td.set(keys.GATE_LOGITS, logits.float().cpu())
-        td.set(keys.GATE_FEATURES, features.float().cpu())
-        for key, ms in ((TIMING_DECIDE, decide_ms), (TIMING_GENERATE, gen_ms), (TIMING_ACT, act_ms)):
+        td.set(keys.GATE_LOGITS, inp.logits)
+        td.set(keys.GATE_FEATURES, inp.features)
+        for key, value in (extras or {}).items():
+            td.set(key, value)
+        timings = ((TIMING_DECIDE, decision.decide_ms), (TIMING_GENERATE, gen_ms), (TIMING_ACT, act_ms))
+        for key, ms in timings:
             td.set(key, torch.full((b,), ms, dtype=torch.float32))
 
     def _semantic(self, td: TensorDictBase, dev) -> tuple[torch.Tensor, ...]:

@@ -72,6 +72,33 @@ class _ResetValue:
         return td
 
 
+class SemanticStatePrimer(TensorDictPrimer):
+    """A :class:`~torchrl.envs.TensorDictPrimer` whose partial resets keep the env's observations.
+
+    TorchRL 0.14's primer, with a callable default and ``single_default_value=True``, answers a partial
+    reset (``"_reset"`` True for some envs only, as a ``Collector`` does when one env of a batch is done)
+    with a tensordict of the primed keys alone, so the reset envs' observations are lost. This one writes
+    the reset values into the reset rows with ``torch.where`` and keeps everything else.
+    """
+
+    def _reset_func(self, tensordict, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        if tensordict is None:
+            return super()._reset_func(tensordict, tensordict_reset)
+        reset = tensordict.get(self.reset_key, None)
+        if reset is None or reset.all() or not reset.any():
+            return super()._reset_func(tensordict, tensordict_reset)
+        rows = reset.reshape(tensordict_reset.batch_size)
+        fresh = self.default_value(reset=None)  # full-batch reset values
+        for key in self.primers.keys(True, True):
+            value = fresh.get(key)
+            prev = tensordict.get(key, None)
+            prev = tensordict_reset.get(key, None) if prev is None else prev
+            prev = torch.zeros_like(value) if prev is None else prev
+            mask = rows.reshape(*rows.shape, *([1] * (value.ndim - rows.ndim)))
+            tensordict_reset.set(key, torch.where(mask, value, prev))
+        return tensordict_reset
+
+
 def make_tensordict_primer(tokenizer: Tokenizer, batch_shape: tuple[int, ...] = ()) -> TensorDictPrimer:
     """The primer that registers, resets and carries the semantic state (append it to the env).
 
@@ -79,7 +106,7 @@ def make_tensordict_primer(tokenizer: Tokenizer, batch_shape: tuple[int, ...] = 
         tokenizer: encodes the reset texts (``"None."``, ``"<start>"``).
         batch_shape: the env's batch shape (``()`` for one env, ``(n,)`` for a batched env).
     """
-    return TensorDictPrimer(
+    return SemanticStatePrimer(
         semantic_spec(tuple(batch_shape)),
         default_value=_ResetValue(tokenizer, batch_shape),
         single_default_value=True,

@@ -13,6 +13,7 @@ not): the semantic-state primer and :class:`StageProgressReward`.
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 
 import numpy as np
 import torch
@@ -256,7 +257,7 @@ class CogWAMTorchRLEnv(TransformedEnv):
 
 
 def make_torchrl_env(
-    task: str,
+    task: str | Sequence[str],
     *,
     num_envs: int = 1,
     parallel: bool = False,
@@ -271,8 +272,9 @@ def make_torchrl_env(
     """A task as a TorchRL env: ``SerialEnv`` for ``num_envs > 1``, ``ParallelEnv`` with ``parallel``.
 
     Args:
-        task: task name (:func:`cogwam_rl.envs.list_tasks`).
-        num_envs: batch size (1 = an unbatched env).
+        task: task name (:func:`cogwam_rl.envs.list_tasks`), or a list of names for a multi-task batch:
+            env ``i`` runs ``task[i % len(task)]`` (every task has the same specs).
+        num_envs: batch size (1 = an unbatched env; at least ``len(task)`` for a list).
         parallel: run the envs in worker processes.
         horizon: action chunk length the policy emits.
         replan_interval: actions executed per step.
@@ -285,21 +287,29 @@ def make_torchrl_env(
     """
     if num_envs < 1:
         raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+    tasks = [task] if isinstance(task, str) else list(task)
+    if not tasks:
+        raise ValueError("make_torchrl_env needs at least one task")
+    if len(tasks) > 1 and num_envs < len(tasks):
+        raise ValueError(f"{len(tasks)} tasks need num_envs >= {len(tasks)}, got {num_envs}")
     tokenizer = tokenizer or default_tokenizer()
-    factory = functools.partial(
-        CogWAMTorchEnv,
-        task,
-        horizon=horizon,
-        replan_interval=replan_interval,
-        tokenizer=tokenizer,
-        **make_kwargs,
-    )
+    factories = [
+        functools.partial(
+            CogWAMTorchEnv,
+            tasks[i % len(tasks)],
+            horizon=horizon,
+            replan_interval=replan_interval,
+            tokenizer=tokenizer,
+            **make_kwargs,
+        )
+        for i in range(num_envs)
+    ]
     if num_envs == 1 and not parallel:
-        base: EnvBase = factory()
+        base: EnvBase = factories[0]()
     elif parallel:
-        base = ParallelEnv(num_envs, factory, mp_start_method=mp_start_method)
+        base = ParallelEnv(num_envs, factories, mp_start_method=mp_start_method)
     else:
-        base = SerialEnv(num_envs, factory)
+        base = SerialEnv(num_envs, factories)
     env = CogWAMTorchRLEnv(base)
     env.append_transform(make_tensordict_primer(tokenizer, tuple(base.batch_size)))
     env.append_transform(StageProgressReward(regen_cost=regen_cost, dense_scale=dense_scale))

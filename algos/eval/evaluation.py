@@ -124,7 +124,8 @@ def evaluate_policy(
     store = None
     if cache:
         model_key = cache_key or policy_fingerprint(policy)
-        store = EpisodeCache(cache, model=model_key, gate=gate, max_steps=max_steps, workers=workers)
+        gate_key = policy.gate.cache_key
+        store = EpisodeCache(cache, model=model_key, gate=gate_key, max_steps=max_steps, workers=workers)
     records: dict[tuple, dict] = {}
     traces: dict[str, dict] = {}
     ran = 0
@@ -229,7 +230,8 @@ def write_media(
 
 def default_out(checkpoint: Path, gate: str) -> Path:
     name = checkpoint.parent.name if checkpoint.name == "checkpoint" else checkpoint.name
-    return Path("runs/eval") / f"{name}_{gate.replace(':', '-')}"
+    safe = gate.replace(":", "-").replace("/", "_")
+    return Path("runs/eval") / f"{name}_{safe}"
 
 
 def _check_config(cfg: EvalConfig) -> Path:
