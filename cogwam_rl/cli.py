@@ -115,6 +115,32 @@ def _compare(overrides: list[str], _: bool) -> None:
         print(f"\nwritten: {cfg.out}")
 
 
+def finetune_schema(overrides: list[str]):
+    """``(schema, run)`` of the ``algo=`` a finetune command line chooses (default ``ppo_gate``)."""
+    from .config import ConfigError, config_dir
+
+    algo = next((o.split("=", 1)[1] for o in overrides if o.startswith("algo=")), "ppo_gate")
+    if algo == "ppo_gate":
+        from cogwam_rl.algos.ppo_gate import PPOGateConfig, finetune
+
+        return PPOGateConfig, finetune
+    if algo == "sb3":
+        from cogwam_rl.algos.sb3_gate import SB3GateConfig, finetune
+
+        return SB3GateConfig, finetune
+    if algo == "exposure":
+        from cogwam_rl.algos.exposure import ExposureConfig, finetune
+
+        return ExposureConfig, finetune
+    known = sorted(p.stem for p in (config_dir() / "algo").glob("*.yaml"))
+    raise ConfigError(f"unknown algo {algo!r}; known: {', '.join(known)}")
+
+
+def _finetune(overrides: list[str], progress: bool) -> None:
+    schema, run = finetune_schema(overrides)
+    run(compose("finetune", overrides, schema), progress=progress)
+
+
 def _quickstart(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.algos.quickstart import QuickstartConfig, run
 
@@ -133,6 +159,9 @@ COMMANDS: dict[str, Command] = {
     "demos": Command("demos", "scripted-expert demonstrations with semantic labels (TED layout)", _demos),
     "pretrain": Command(
         "pretrain", "imitation pretraining of the CogWAM policy on demonstrations", _pretrain
+    ),
+    "finetune": Command(
+        "finetune", "closed-loop fine-tuning: algo=ppo_gate (gate PPO, budgeted) | sb3 | exposure", _finetune
     ),
     "evaluate": Command("evaluate", "closed-loop evaluation of a checkpoint (SR, delay, ...)", _evaluate),
     "compare": Command("compare", "paired comparison of evaluations over the same seeds", _compare),
@@ -196,8 +225,8 @@ def main(argv: list[str] | None = None) -> int:
     cmd = COMMANDS[name]
     try:
         if args.print_config:
-            schemas = _schemas()
-            print(to_yaml(compose(cmd.config, args.overrides, schemas[cmd.config])), end="")
+            schema = finetune_schema(args.overrides)[0] if cmd.config == "finetune" else _schemas()[cmd.config]
+            print(to_yaml(compose(cmd.config, args.overrides, schema)), end="")
             return 0
         start = time.perf_counter()
         cmd.run(args.overrides, not args.no_progress)

@@ -7,6 +7,7 @@ expert checks   [0, 1_000_000)            ``cogwam-rl experts`` (a property of t
 demonstrations  [1_000_000, 2_000_000)    ``cogwam-rl demos`` (episode ``i`` of a task: start + i)
 validation      [2_000_000, 3_000_000)    closed-loop validation during training
 evaluation      [3_000_000, 4_000_000)    ``cogwam-rl evaluate`` / ``compare-gates``
+finetune        [4_000_000, 5_000_000)    on-policy collection of ``cogwam-rl finetune`` (env RNGs)
 ==============  ========================  ==========================================================
 
 The dataset's own train/validation split is by episode, inside the demonstration range.
@@ -19,6 +20,7 @@ SEED_RANGES: dict[str, tuple[int, int]] = {
     "demos": (1_000_000, 2_000_000),
     "validation": (2_000_000, 3_000_000),
     "evaluation": (3_000_000, 4_000_000),
+    "finetune": (4_000_000, 5_000_000),
 }
 
 

@@ -219,14 +219,18 @@ class StageProgressReward(Transform):
     """Replaces the base reward by stage progress over the tick, minus a cost per regeneration.
 
     ``reward = newly completed stages + 1 on success [+ dense_scale x in-stage shaping]
-    - regen_cost x UPDATE``. Stage progress is read from ``("stage", "done")`` at the root (previous
-    tick) and in ``next``; the decision from the policy's root ``("gate", "decision")``. Apply it on the
-    outer env: inside ``ParallelEnv`` workers the policy's root keys are not visible.
+    - regen_cost x UPDATE - stale_cost x stale``. Stage progress is read from ``("stage", "done")`` at the
+    root (previous tick) and in ``next``; the decision from the policy's root ``("gate", "decision")``.
+    *Stale*: the gate kept a carried subtask that is not the env's true subtask at this tick (the true
+    stage advanced, the state did not). Apply it on the outer env: inside ``ParallelEnv`` workers the
+    policy's root keys are not visible. ``regen_cost`` may be changed between steps (a Lagrange
+    multiplier does).
     """
 
-    def __init__(self, regen_cost: float = 0.0, dense_scale: float = 0.0) -> None:
+    def __init__(self, regen_cost: float = 0.0, dense_scale: float = 0.0, stale_cost: float = 0.0) -> None:
         super().__init__(in_keys=[keys.STAGE_DONE, keys.STAGE_SUCCESS], out_keys=[keys.REWARD])
         self.regen_cost, self.dense_scale = float(regen_cost), float(dense_scale)
+        self.stale_cost = float(stale_cost)
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
         prev_done = tensordict.get(keys.STAGE_DONE)
@@ -241,11 +245,24 @@ class StageProgressReward(Transform):
             if decision is None:
                 raise KeyError(f"regen_cost={self.regen_cost} needs the policy's {keys.GATE_DECISION}")
             reward = reward - self.regen_cost * decision.float()
+        if self.stale_cost:
+            reward = reward - self.stale_cost * stale_steps(tensordict).float()
         next_tensordict.set(keys.REWARD, reward.unsqueeze(-1))
         return next_tensordict
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         return tensordict_reset
+
+
+def stale_steps(td: TensorDictBase) -> torch.Tensor:
+    """``[*B]`` bool: the decision was KEEP while the carried subtask (root ``("semantic", ...)``) differs
+    from the env's true subtask at the tick (token ids and lengths)."""
+    decision = td.get(keys.GATE_DECISION, None)
+    if decision is None:
+        raise KeyError(f"stale_cost needs the policy's {keys.GATE_DECISION}")
+    same = (td.get(keys.SEM_SUBTASK) == td.get(keys.TRUE_SUBTASK)).all(-1)
+    same = same & (td.get(keys.SEM_SUBTASK_LEN) == td.get(keys.TRUE_SUBTASK_LEN))
+    return (decision == keys.KEEP) & ~same
 
 
 class CogWAMTorchRLEnv(TransformedEnv):
@@ -266,6 +283,7 @@ def make_torchrl_env(
     tokenizer: Tokenizer | None = None,
     regen_cost: float = 0.0,
     dense_scale: float = 0.0,
+    stale_cost: float = 0.0,
     mp_start_method: str | None = None,
     **make_kwargs,
 ) -> CogWAMTorchRLEnv:
@@ -281,6 +299,7 @@ def make_torchrl_env(
         tokenizer: the tokenizer to encode with (at evaluation: the checkpoint's).
         regen_cost: reward cost per UPDATE (gate fine-tuning sets it).
         dense_scale: weight of the in-stage shaping term (0 = stage reward only).
+        stale_cost: reward cost per KEEP on a stale state (see :class:`StageProgressReward`).
         mp_start_method: ``ParallelEnv`` worker start method (TorchRL's default when None; ``"spawn"``
             needs the usual ``if __name__ == "__main__":`` guard in scripts).
         **make_kwargs: ``obs_mode``, ``image_size``, ``variant``, ``text`` ... for each env.
@@ -312,7 +331,9 @@ def make_torchrl_env(
         base = SerialEnv(num_envs, factories)
     env = CogWAMTorchRLEnv(base)
     env.append_transform(make_tensordict_primer(tokenizer, tuple(base.batch_size)))
-    env.append_transform(StageProgressReward(regen_cost=regen_cost, dense_scale=dense_scale))
+    env.append_transform(
+        StageProgressReward(regen_cost=regen_cost, dense_scale=dense_scale, stale_cost=stale_cost)
+    )
     env.tokenizer = tokenizer
     pixels = "pixels" in make_kwargs.get("obs_mode", "state")
     env.policy_spec = PolicySpec(

@@ -34,6 +34,7 @@ from cogwam_rl.dataset import BatchSpec, DemoDataset
 from cogwam_rl.policy import CogWAMModel
 from cogwam_rl.spec import PolicySpec
 
+from ..runlog import History, log_row, make_logger, restore_trainer, trainer_state
 from .config import PretrainConfig
 from .objective import total_loss, trim_padding
 from .plots import plot_training
@@ -142,42 +143,12 @@ def set_lr(opt: torch.optim.Optimizer, cfg: PretrainConfig, step: int) -> float:
 
 
 # -- checkpoints -------------------------------------------------------------------------------------
-def _trainer_state(opt, generator: torch.Generator) -> tuple[dict[str, torch.Tensor], dict]:
-    state = opt.state_dict()
-    tensors: dict[str, torch.Tensor] = {
-        "rng.generator": generator.get_state(),
-        "rng.torch": torch.get_rng_state(),
-    }
-    scalars: dict[str, dict[str, float]] = {}
-    for idx, entry in state["state"].items():
-        for key, value in entry.items():
-            if torch.is_tensor(value) and value.dim() > 0:
-                tensors[f"optim.{idx}.{key}"] = value
-            else:
-                scalars.setdefault(str(idx), {})[key] = float(value)
-    groups = [{k: v for k, v in g.items()} for g in state["param_groups"]]
-    return tensors, {"param_groups": groups, "scalars": scalars}
-
-
-def _restore_trainer(opt, generator: torch.Generator, tensors: dict, meta: dict) -> None:
-    n = sum(len(g["params"]) for g in meta["param_groups"])
-    state: dict[int, dict] = {}
-    for idx in range(n):
-        entry = {k: torch.tensor(v) for k, v in meta["scalars"].get(str(idx), {}).items()}
-        entry.update({k.split(".", 2)[2]: t for k, t in tensors.items() if k.startswith(f"optim.{idx}.")})
-        if entry:
-            state[idx] = entry
-    opt.load_state_dict({"state": state, "param_groups": meta["param_groups"]})
-    generator.set_state(tensors["rng.generator"])
-    torch.set_rng_state(tensors["rng.torch"])
-
-
 def save_run_checkpoint(
     out: Path, model, tokenizer, cfg: PretrainConfig, step: int, opt, generator, extra: dict
 ) -> Path:
     """``checkpoints/step_<step>`` (resumable) and ``checkpoint/`` (the model); both atomic."""
     meta = {**extra, "step": step, "config": asdict(cfg)}
-    tensors, trainer = _trainer_state(opt, generator)
+    tensors, trainer = trainer_state(opt, generator)
     trainer = {**trainer, "step": step, "config": asdict(cfg)}
     folder = out / "checkpoints" / f"step_{step}"
     common = dict(cfg=model.cfg, spec=model.policy_spec, tokenizer=tokenizer, gate="event", extra=meta)
@@ -236,8 +207,8 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
         print(f"pretrain: resumed from {folder} at step {start}")
     out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out / "config.yaml", to_yaml(cfg))
-    history = _History(out / "history.jsonl", keep_until=start)
-    logger = _make_logger(cfg, out)
+    history = History(out / "history.jsonl", keep_until=start)
+    logger = make_logger(cfg.logger, out)
     spec = BatchSpec(
         horizon=model.cfg.horizon, future_stride=cfg.future_stride, semantic_counts=tuple(cfg.semantic_counts)
     )
@@ -276,7 +247,7 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
         if done % cfg.log_every == 0 or done == cfg.steps or last_val.keys() & row.keys():
             row["steps_per_s"] = (done - start) / (time.perf_counter() - t0)
             history.append(row)
-            _log(logger, row, done)
+            log_row(logger, row, done)
         if done % cfg.checkpoint_every == 0 or done == cfg.steps:
             save_run_checkpoint(out, model, train_ds.tokenizer, cfg, done, opt, g, extra)
             plot_training(history.rows, out / "plots" / "training.png")
@@ -324,51 +295,10 @@ def _resume(folder: Path, model, opt, g, cfg: PretrainConfig) -> int:
     _check_resumable(trainer.get("config", {}), cfg, folder)
     try:
         model.load_state_dict(state)
-        _restore_trainer(opt, g, tensors, trainer)
+        restore_trainer(opt, g, tensors, trainer)
     except (RuntimeError, KeyError, ValueError) as err:
         raise ValueError(f"cannot resume from {folder}: its state does not fit this model ({err})") from None
     return int(trainer["step"])
-
-
-class _History:
-    """``history.jsonl``: one JSON row per logged step, truncated to the resumed step."""
-
-    def __init__(self, path: Path, keep_until: int) -> None:
-        self.path = path
-        self.rows: list[dict] = []
-        if path.is_file() and keep_until > 0:
-            for line in path.read_text().splitlines():
-                try:
-                    row = json.loads(line)
-                except json.JSONDecodeError:  # a line cut by a kill
-                    continue
-                if row.get("step", 0) <= keep_until:
-                    self.rows.append(row)
-        write_text_atomic(path, "".join(json.dumps(r) + "\n" for r in self.rows))
-
-    def append(self, row: dict) -> None:
-        self.rows.append(row)
-        with open(self.path, "a") as f:
-            f.write(json.dumps(row) + "\n")
-
-
-def _make_logger(cfg: PretrainConfig, out: Path):
-    if not cfg.logger:
-        return None
-    from torchrl.record.loggers import get_logger
-
-    if cfg.logger not in ("csv", "tensorboard", "wandb"):
-        raise ValueError(f"unknown logger {cfg.logger!r}; valid: csv, tensorboard, wandb, '' (none)")
-    kwargs = {"wandb_kwargs": {"project": "cogwam-rl", "dir": str(out)}} if cfg.logger == "wandb" else {}
-    return get_logger(cfg.logger, logger_name=str(out), experiment_name="logs", **kwargs)
-
-
-def _log(logger, row: dict, step: int) -> None:
-    if logger is None:
-        return
-    for key, value in row.items():
-        if key != "step" and isinstance(value, (int, float)):
-            logger.log_scalar(key, float(value), step=step)
 
 
 def _bar(progress: bool, total: int, start: int, name: str):

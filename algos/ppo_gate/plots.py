@@ -1,0 +1,48 @@
+"""``plots/finetune.png``: what a gate fine-tuning run did, iteration by iteration."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cogwam_rl.atomic import write_bytes_atomic
+
+
+def plot_finetune(rows: list[dict], path: Path) -> Path | None:
+    """Reward, UPDATE share and regenerations per episode, SR / SSR of finished episodes, cost and KL."""
+    if not rows:
+        return None
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    it = [r["iteration"] for r in rows]
+
+    def series(key):
+        pts = [(r["iteration"], r[key]) for r in rows if r.get(key) is not None]
+        return [p[0] for p in pts], [p[1] for p in pts]
+
+    fig, axes = plt.subplots(1, 4, figsize=(16, 3.4))
+    axes[0].plot(it, [r["reward_mean"] for r in rows])
+    axes[0].set_title("reward per replanning step")
+    axes[1].plot(*series("update_share"), label="UPDATE share")
+    ax2 = axes[1].twinx()
+    ax2.plot(*series("regen_per_episode"), color="C1", label="regen / episode")
+    axes[1].set_title("UPDATE share (left), regenerations / episode (right)")
+    axes[2].plot(*series("ssr"), label="SSR")
+    axes[2].plot(*series("sr"), label="SR")
+    axes[2].set_title("finished episodes (%)")
+    axes[2].legend()
+    axes[3].plot(*series("regen_cost"), label="cost per UPDATE")
+    axes[3].plot(*series("kl_ref"), label="KL to pretrained")
+    axes[3].set_title("cost (Lagrange multiplier) and KL")
+    axes[3].legend()
+    for ax in axes:
+        ax.set_xlabel("iteration")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90)
+    plt.close(fig)
+    return write_bytes_atomic(path, buf.getvalue())

@@ -1,0 +1,15 @@
+# cogwam-rl finetune: closed-loop fine-tuning from a pretrained checkpoint.
+# algo=ppo_gate (schema cogwam_rl.algos.ppo_gate.PPOGateConfig) | sb3 (cogwam_rl.algos.sb3_gate.SB3GateConfig)
+defaults:
+  - algo: ppo_gate
+  - _self_
+name: ${algo.name}      # out defaults to runs/<name>
+checkpoint: ""          # required: the pretrained run or checkpoint folder (e.g. results/suite_small)
+tasks: [sequence_press, handover, stack, fill_box, drawer]
+variant: std
+max_steps: 0            # control-step limit of an episode (0 = the task's)
+out: ""
+seed: 0
+threads: 2              # one process on 2 cores
+logger: csv             # csv | tensorboard | wandb | "" (none)
+resume: false

@@ -1,0 +1,200 @@
+"""Gate PPO (``algos/ppo_gate``): exact log-prob re-evaluation, the trained parameter set, the reward's
+costs, the budgeted variant's multiplier and resuming, on tiny models and short episodes."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import torch
+from tensordict import TensorDict
+from torchrl.collectors import Collector
+
+from cogwam_rl import keys
+from cogwam_rl.algos.ppo_gate import (
+    LagrangeCost,
+    PPOGateAlgo,
+    PPOGateConfig,
+    fill_next_features,
+    finetune,
+    kl_to_reference,
+    make_gate_actor,
+)
+from cogwam_rl.envs.torchrl_env import make_torchrl_env
+from cogwam_rl.gates import ActorGate
+from cogwam_rl.policy import load_policy, make_policy, save_policy
+
+TASKS = ["sequence_press", "drawer"]
+SHORT = 40  # control steps per episode: 4 decisions
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    env = make_torchrl_env(TASKS[0])
+    policy = make_policy(env, "tiny", gate="event")
+    path = tmp_path_factory.mktemp("pre") / "run"
+    save_policy(policy, path / "checkpoint")
+    return path
+
+
+def _cfg(checkpoint, tmp_path, resume=False, **algo) -> PPOGateConfig:
+    base = dict(iterations=2, num_envs=2, frames_per_batch=8, epochs=2, minibatch=4, checkpoint_every=1)
+    return PPOGateConfig(
+        checkpoint=str(checkpoint),
+        tasks=TASKS,
+        max_steps=SHORT,
+        out=str(tmp_path / "ft"),
+        threads=1,
+        logger="csv",
+        resume=resume,
+        algo=PPOGateAlgo(**(base | algo)),
+    )
+
+
+def _collect(policy, env, frames):
+    collector = Collector(
+        env,
+        policy,
+        frames_per_batch=frames,
+        total_frames=frames,
+        split_trajs=False,
+        auto_register_policy_transforms=False,
+    )
+    try:
+        return next(iter(collector))
+    finally:
+        collector.shutdown()
+
+
+def test_log_prob_recomputed_from_stored_features_equals_the_recorded_one(checkpoint):
+    policy = load_policy(checkpoint)
+    actor = make_gate_actor(policy)
+    policy.set_gate(ActorGate(actor))
+    env = make_torchrl_env(TASKS, num_envs=2, max_episode_steps=SHORT, tokenizer=policy.tokenizer)
+    data = _collect(policy, env, 12)
+    stored = data.select(keys.GATE_FEATURES, keys.GATE_DECISION, keys.GATE_LOG_PROB).reshape(-1)
+    dist = actor.get_dist(stored.select(keys.GATE_FEATURES).clone())
+    recomputed = dist.log_prob(stored.get(keys.GATE_DECISION))
+    torch.testing.assert_close(recomputed, stored.get(keys.GATE_LOG_PROB), rtol=0, atol=1e-6)
+    # the features are what the planner computes for the stored observation
+    first = data[:, 0].clone()
+    again = policy.decide(first).gate_input.features
+    torch.testing.assert_close(again, first.get(keys.GATE_FEATURES), rtol=0, atol=1e-5)
+
+
+def test_next_features_are_the_next_decisions_features(checkpoint):
+    policy = load_policy(checkpoint)
+    policy.set_gate(ActorGate(make_gate_actor(policy)))
+    env = make_torchrl_env(TASKS, num_envs=2, max_episode_steps=SHORT, tokenizer=policy.tokenizer)
+    data = _collect(policy, env, 12)  # 6 steps per env: crosses a reset after 4
+    fill_next_features(policy, data)
+    nxt, root = data.get(("next", *keys.GATE_FEATURES)), data.get(keys.GATE_FEATURES)
+    done = data.get(("next", keys.DONE)).squeeze(-1)
+    assert done.any()
+    inside = ~done.clone()
+    inside[:, -1] = False
+    torch.testing.assert_close(nxt[:, :-1][inside[:, :-1]], root[:, 1:][inside[:, :-1]])
+    # at a done step the next features are of the final observation, not of the reset one
+    row, col = torch.nonzero(done)[0].tolist()
+    final = data[row, col]["next"].clone().unsqueeze(0)
+    torch.testing.assert_close(nxt[row, col], policy.decide(final).gate_input.features[0], atol=1e-5, rtol=0)
+
+
+def test_regeneration_and_staleness_costs_change_the_reward_as_configured():
+    env_kwargs = dict(max_episode_steps=SHORT)
+    plain = make_torchrl_env(TASKS[0], **env_kwargs)
+    costly = make_torchrl_env(TASKS[0], regen_cost=0.3, stale_cost=0.2, **env_kwargs)
+    for decision, stale in ((keys.UPDATE, False), (keys.KEEP, True), (keys.KEEP, False)):
+        rewards = []
+        for env in (plain, costly):
+            td = env.reset(seed=5)
+            td.set(keys.ACTION, torch.zeros(env.policy_spec.horizon, 12))
+            td.set(keys.GATE_DECISION, torch.tensor(decision))
+            if not stale:  # the carried subtask is the true one
+                td.set(keys.SEM_SUBTASK, td.get(keys.TRUE_SUBTASK))
+                td.set(keys.SEM_SUBTASK_LEN, td.get(keys.TRUE_SUBTASK_LEN))
+            rewards.append(float(env.step(td)["next", "reward"]))
+        expected = 0.3 * (decision == keys.UPDATE) + 0.2 * stale
+        assert rewards[0] - rewards[1] == pytest.approx(expected)
+
+
+def test_kl_to_reference_known_answers():
+    logits = torch.tensor([[0.0, 0.0], [2.0, -1.0]])
+    assert float(kl_to_reference(logits, logits)) == pytest.approx(0.0, abs=1e-7)
+    p = torch.tensor([0.5, 0.5])
+    q = torch.softmax(torch.tensor([1.0, 0.0]), -1)
+    expected = float((p * (p.log() - q.log())).sum())
+    assert float(kl_to_reference(torch.zeros(1, 2), torch.tensor([[1.0, 0.0]]))) == pytest.approx(expected)
+
+
+def test_lagrange_multiplier_follows_dual_ascent():
+    cost = LagrangeCost(budget=2.0, lr=0.1, start=0.05, maximum=0.5)
+    assert cost.update(4.0) == pytest.approx(0.25)  # over budget: up by lr x 2
+    assert cost.update(1.0) == pytest.approx(0.15)  # under: down by lr x 1
+    assert cost.update(0.0) == pytest.approx(0.0)  # clipped at 0
+    assert cost.update(100.0) == pytest.approx(0.5)  # clipped at the maximum
+    with pytest.raises(ValueError, match="budget"):
+        LagrangeCost(budget=0.0, lr=0.1, start=0.0, maximum=1.0)
+
+
+def test_finetune_trains_only_the_gate_and_writes_a_loadable_checkpoint(checkpoint, tmp_path):
+    before = load_policy(checkpoint).model.state_dict()
+    result = finetune(_cfg(checkpoint, tmp_path, lr=1e-2), progress=False)
+    out = tmp_path / "ft"
+    after = load_policy(out).model.state_dict()
+    changed = {k for k in before if not torch.equal(before[k], after[k])}
+    assert changed and all(k.startswith("planner.decision_head.") for k in changed), changed
+    rows = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
+    assert [r["iteration"] for r in rows] == [1, 2] and len(result["history"]) == 2
+    for key in ("update_share", "reward_mean", "loss_objective", "kl_ref", "regen_cost"):
+        assert key in rows[-1]
+    assert (out / "plots" / "finetune.png").is_file() and (out / "config.yaml").is_file()
+    assert list((out / "logs").rglob("*.csv")), "the TorchRL CSV logger wrote nothing"
+    assert load_policy(out).gate.spec == "event"
+
+
+def test_budgeted_variant_moves_the_cost_by_the_measured_regenerations(checkpoint, tmp_path):
+    cfg = _cfg(checkpoint, tmp_path, iterations=3, budget=1.0, lagrange_lr=0.5, regen_cost=0.05)
+    rows = finetune(cfg, progress=False)["history"]
+    cost = 0.05
+    for row in rows:
+        assert "regen_per_episode" in row  # 4-decision episodes end in every 4-step batch
+        cost = min(2.0, max(0.0, cost + 0.5 * (row["regen_per_episode"] - 1.0)))
+        assert row["regen_cost"] == pytest.approx(cost)
+
+
+def test_resume_continues_from_the_last_checkpoint(checkpoint, tmp_path):
+    first = finetune(_cfg(checkpoint, tmp_path, iterations=1), progress=False)["history"]
+    after_one = load_policy(tmp_path / "ft").model.state_dict()
+    resumed = finetune(_cfg(checkpoint, tmp_path, resume=True, iterations=2), progress=False)["history"]
+    assert [r["iteration"] for r in resumed] == [1, 2]
+    assert resumed[0] == first[0]  # the first iteration's row is kept, not re-run
+    head = "planner.decision_head.linear.weight"
+    assert not torch.equal(load_policy(tmp_path / "ft").model.state_dict()[head], after_one[head])
+    with pytest.raises(ValueError, match="differs"):
+        finetune(_cfg(checkpoint, tmp_path, resume=True, iterations=3, regen_cost=0.5), progress=False)
+
+
+def test_bad_configs_name_the_option(checkpoint, tmp_path):
+    with pytest.raises(ValueError, match="frames_per_batch"):
+        finetune(_cfg(checkpoint, tmp_path, frames_per_batch=7), progress=False)
+    with pytest.raises(ValueError, match="num_envs"):
+        finetune(_cfg(checkpoint, tmp_path, num_envs=1, frames_per_batch=4), progress=False)
+    with pytest.raises(ValueError, match="checkpoint"):
+        finetune(PPOGateConfig(), progress=False)
+
+
+def test_actor_gate_records_the_forced_first_update(checkpoint):
+    policy = load_policy(checkpoint)
+    actor = make_gate_actor(policy)
+    gate = ActorGate(actor)
+    feats = torch.randn(3, policy.cfg.d_model)
+    from cogwam_rl.gates import GateInput
+
+    update, extra = gate.step(GateInput(torch.tensor([0, 1, 2]), torch.zeros(3, 2), features=feats))
+    assert bool(update[0])
+    logp = torch.log_softmax(policy.model.planner.decision_head(feats), -1)
+    expected = logp.gather(-1, update.long().unsqueeze(-1)).squeeze(-1)
+    torch.testing.assert_close(extra[keys.GATE_LOG_PROB], expected.detach())
+    td = TensorDict({keys.GATE_FEATURES: feats}, [3])
+    assert actor(td).get(keys.GATE_DECISION).shape == (3,)
