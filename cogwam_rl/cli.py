@@ -225,7 +225,8 @@ def main(argv: list[str] | None = None) -> int:
     cmd = COMMANDS[name]
     try:
         if args.print_config:
-            schema = finetune_schema(args.overrides)[0] if cmd.config == "finetune" else _schemas()[cmd.config]
+            finetune = cmd.config == "finetune"
+            schema = finetune_schema(args.overrides)[0] if finetune else _schemas()[cmd.config]
             print(to_yaml(compose(cmd.config, args.overrides, schema)), end="")
             return 0
         start = time.perf_counter()
