@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -51,6 +52,7 @@ def save_checkpoint(
     extra: dict[str, Any] | None = None,
     extra_tensors: dict[str, dict[str, torch.Tensor]] | None = None,
     extra_json: dict[str, Any] | None = None,
+    extra_dirs: dict[str, str | os.PathLike] | None = None,
 ) -> Path:
     """Writes a checkpoint folder atomically (replacing an existing one).
 
@@ -60,6 +62,8 @@ def save_checkpoint(
             writes its optimizer moments and RNG states here).
         extra_json: more JSON files, ``{stem: data}`` -> ``<stem>.json``; written last, so a folder
             holding them is complete.
+        extra_dirs: folders copied in, ``{name: source}`` -> ``<name>/`` (e.g. an exported gate network
+            that the gate spec ``sb3:<name>`` names relative to the checkpoint).
     """
     path = Path(path)
     with atomic_dir(path) as tmp:
@@ -79,6 +83,8 @@ def save_checkpoint(
                 {k: v.detach().cpu().contiguous() for k, v in tensors.items()},
                 str(tmp / f"{stem}.safetensors"),
             )
+        for name, source in (extra_dirs or {}).items():
+            shutil.copytree(source, tmp / name)
         for stem, data in (extra_json or {}).items():
             (tmp / f"{stem}.json").write_text(json.dumps(data, indent=2))
     return path

@@ -96,12 +96,7 @@ def load_gate_net(path: str | Path) -> tuple[GateNet, dict]:
     net = GateNet(meta["sizes"], meta["activation"])
     try:
         tensors = load_file(str(weights))
-        net.load_state_dict(
-            {
-                f"layers.{k.split('_', 1)[1].split('.')[0]}.{k.rsplit('.', 1)[1]}": v
-                for k, v in tensors.items()
-            }
-        )
+        net.load_state_dict(tensors)
     except Exception as err:  # truncated file, wrong shapes or names
         raise ValueError(f"gate network {weights} does not load: {err}") from None
     return net.eval(), meta

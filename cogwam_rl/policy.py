@@ -394,7 +394,10 @@ def load_policy(
         path: checkpoint folder, or a run folder holding ``checkpoint/``.
         gate: gate spec; default: the one saved with the checkpoint.
     """
+    from .checkpoint import resolve
+
     state, cfg, spec, tokenizer, meta = load_checkpoint(path)
+    gate = _resolve_gate_path(gate or meta["gate"], resolve(path))
     net = CogWAMModel(cfg, spec, load_teacher_file=False)  # the teacher's weights are in the state dict
     try:
         missing, unexpected = net.load_state_dict(state, strict=False)
@@ -406,4 +409,16 @@ def load_policy(
             f"checkpoint {path} does not fit its model: missing {missing}, unexpected {unexpected}"
         )
     net.to(device).eval()
-    return CogWAMPolicy(net, tokenizer, gate=gate or meta["gate"], seed=seed)
+    return CogWAMPolicy(net, tokenizer, gate=gate, seed=seed)
+
+
+def _resolve_gate_path(gate, folder):
+    """``sb3:<path>``: a relative path that does not exist from here is taken relative to the checkpoint
+    folder (where ``finetune algo=sb3`` stores its network as ``sb3:gate``)."""
+    from pathlib import Path
+
+    if isinstance(gate, str) and gate.startswith("sb3:"):
+        p = Path(gate[4:])
+        if not p.is_absolute() and not p.exists() and (folder / p).exists():
+            return f"sb3:{folder / p}"
+    return gate

@@ -94,11 +94,21 @@ for _name in TASKS:
     if gym_id(_name) not in gym.registry:
         gym.register(id=gym_id(_name), entry_point="cogwam_rl.envs:make", kwargs={"task": _name})
 
+
+def __getattr__(name: str):
+    if name == "GateEnv":  # imported on use: it loads the policy stack (torch, torchrl)
+        from .gate_env import GateEnv
+
+        return GateEnv
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 __all__ = [
     "ACTION_DIM",
     "CogWAMEnv",
     "EnvSnapshot",
     "Expert",
+    "GateEnv",
     "gym_id",
     "list_tasks",
     "make",
