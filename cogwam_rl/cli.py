@@ -12,6 +12,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 from .config import ConfigError, compose, to_yaml
 
@@ -90,7 +91,8 @@ def _demos(overrides: list[str], progress: bool) -> None:
 
 
 def _pretrain(overrides: list[str], progress: bool) -> None:
-    from cogwam_rl.algos.bc import PretrainConfig, train
+    from cogwam_rl.algos.bc import PretrainConfig
+    from cogwam_rl.algos.compare_gates import train
 
     train(compose("pretrain", overrides, PretrainConfig), progress=progress)
 
@@ -141,6 +143,13 @@ def _finetune(overrides: list[str], progress: bool) -> None:
     run(compose("finetune", overrides, schema), progress=progress)
 
 
+def _compare_gates(overrides: list[str], progress: bool) -> None:
+    from cogwam_rl.algos.compare_gates import CompareGatesConfig, compare_gates
+
+    result = compare_gates(compose("compare_gates", overrides, CompareGatesConfig), progress=progress)
+    print((Path(result["out"]) / "compare.md").read_text())
+
+
 def _quickstart(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.algos.quickstart import QuickstartConfig, run
 
@@ -165,6 +174,9 @@ COMMANDS: dict[str, Command] = {
     ),
     "evaluate": Command("evaluate", "closed-loop evaluation of a checkpoint (SR, delay, ...)", _evaluate),
     "compare": Command("compare", "paired comparison of evaluations over the same seeds", _compare),
+    "compare-gates": Command(
+        "compare_gates", "gate policies side by side: deployment cost, success, frontier plot", _compare_gates
+    ),
     "quickstart": Command("quickstart", "the main job (make quickstart)", _quickstart),
 }
 
@@ -244,6 +256,7 @@ def main(argv: list[str] | None = None) -> int:
 def _schemas() -> dict[str, type]:
     from cogwam_rl.algos.bc import PretrainConfig
     from cogwam_rl.algos.bench_policy import BenchPolicyConfig
+    from cogwam_rl.algos.compare_gates import CompareGatesConfig
     from cogwam_rl.algos.eval import EvalConfig
     from cogwam_rl.algos.eval.compare_runs import CompareConfig
     from cogwam_rl.algos.quickstart import QuickstartConfig
@@ -266,6 +279,8 @@ def _schemas() -> dict[str, type]:
         "pretrain": PretrainConfig,
         "compare": CompareConfig,
         "evaluate": EvalConfig,
+        "compare_gates": CompareGatesConfig,
+        "finetune": finetune_schema([])[0],
     }
 
 
