@@ -46,6 +46,9 @@ key                                 dtype      shape          by         where  
 ("gate", "logits")                  float32    [*B, 2]        policy     root       not carried
 ("gate", "log_prob")                float32    [*B]           policy     root       when sampled
 ("gate", "features")                float32    [*B, F]        policy     root       gate input
+("expert", "chunk")                 float32    [*B, H, A]     env        root/next  relabel (optional)
+("expert", "pad")                   bool       [*B, H]        env        root/next  past the episode end
+("expert", "executed")              bool       [*B]           env        root/next  False (this tick)
 "reward"                            float32    [*B, 1]        transform  next       progress - cost
 "done", "terminated", "truncated"   bool       [*B, 1]        env        root/next  False
 ==================================  =========  =============  =========  =========  =================
@@ -117,6 +120,11 @@ GATE_LOGITS = ("gate", "logits")
 GATE_LOG_PROB = ("gate", "log_prob")
 GATE_FEATURES = ("gate", "features")
 KEEP, UPDATE = 0, 1
+
+# expert relabelling (make_torchrl_env(..., expert_relabel=True)): DAgger targets
+EXPERT_CHUNK = ("expert", "chunk")
+EXPERT_PAD = ("expert", "pad")
+EXPERT_EXECUTED = ("expert", "executed")
 
 REWARD = "reward"
 DONE = "done"

@@ -215,6 +215,27 @@ def decision_labels(
     return labels, valid
 
 
+def relabel(
+    carried_memory: list[str], carried_subtask: str, memory: list[str], subtask: str
+) -> tuple[int, str]:
+    """DAgger labels at a decision point the policy visited with its own carried state.
+
+    The decision is UPDATE when the carried state (``carried_memory``, ``carried_subtask``) differs from the
+    env's true state (``memory``, ``subtask``) after N1 normalisation, else KEEP; the generation target
+    goes from the carried memory to the true one (:func:`memory_increment`) and names the true subtask. With
+    the carried state equal to the true state one replanning interval earlier, this is
+    :func:`decision_labels` at ``offset`` = the interval (tested on scripted trajectories).
+
+    Returns:
+        ``(decision, generation target text)``.
+    """
+    stale = (normalize(carried_subtask), _memory_key(carried_memory)) != (
+        normalize(subtask),
+        _memory_key(memory),
+    )
+    return (UPDATE if stale else KEEP), generation_target(memory_increment(carried_memory, memory), subtask)
+
+
 def generation_target(increment: list[str], subtask: str) -> str:
     """The text the planner generates on UPDATE.
 

@@ -50,6 +50,13 @@ class CogWAMTorchEnv(EnvBase):
         tokenizer: encodes instructions and true labels (default: :func:`default_tokenizer`).
         obs_mode: ``"state"``, ``"pixels"`` or ``"state+pixels"``; images are rendered once per tick.
         text: also return the instruction text as a ``NonTensor`` side channel (for logs).
+        expert_relabel: add ``("expert", "chunk")`` (and ``("expert", "pad")``) to every observation: the
+            ``horizon`` actions the scripted expert takes from the current state, computed by rolling it
+            out from a snapshot (``get_state``) that is then restored (``set_state``), so the episode's
+            future is unchanged. With probability ``beta`` a step executes that chunk instead of the
+            policy's (DAgger's mixing), recorded as ``("expert", "executed")``.
+        beta: that probability (:meth:`set_beta` changes it between steps; a batched env forwards the
+            call to every worker).
         **make_kwargs: forwarded to :func:`cogwam_rl.envs.make` (variant, image_size, reward_mode, ...).
     """
 
@@ -63,6 +70,8 @@ class CogWAMTorchEnv(EnvBase):
         obs_mode: str = "state",
         text: bool = True,
         device: str = "cpu",
+        expert_relabel: bool = False,
+        beta: float = 0.0,
         **make_kwargs,
     ) -> None:
         if not 1 <= replan_interval <= horizon:
@@ -81,7 +90,42 @@ class CogWAMTorchEnv(EnvBase):
         self.tokenizer = tokenizer or default_tokenizer()
         self._encoded: dict[tuple[str, int], tuple[torch.Tensor, torch.Tensor]] = {}
         self._seed: int | None = None
+        self.expert_relabel = bool(expert_relabel)
+        self.set_beta(beta)
+        self._beta_rng = np.random.default_rng()
+        self._expert_chunk: tuple[np.ndarray, np.ndarray] | None = None
+        if self.expert_relabel:
+            from .experts import make_expert
+
+            self.expert = make_expert(self.gym_env)
         self._make_specs()
+
+    def set_beta(self, beta: float) -> None:
+        """The probability that a step executes the expert's chunk (``expert_relabel`` envs)."""
+        if not 0.0 <= float(beta) <= 1.0:
+            raise ValueError(f"beta must be in [0, 1], got {beta}")
+        if beta and not self.expert_relabel:
+            raise ValueError("beta > 0 needs expert_relabel=True")
+        self.beta = float(beta)
+
+    def expert_chunk(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(chunk [H, 12], pad [H])``: what the expert does from the current state over the next ``H``
+        control steps (pad: steps after the episode would end). The env's state is restored after."""
+        env = self.gym_env
+        chunk = np.zeros((self.horizon, ACTION_DIM), dtype=np.float32)
+        pad = np.ones(self.horizon, dtype=bool)
+        snapshot = env.get_state()
+        self.expert.reset()  # the expert re-derives its motion phase from the state
+        try:
+            for k in range(self.horizon):
+                action = self.expert.act()
+                chunk[k], pad[k] = action, False
+                _, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
+                    break
+        finally:
+            env.set_state(snapshot)
+        return chunk, pad
 
     # -- specs -------------------------------------------------------------------------------------
     def _make_specs(self) -> None:
@@ -107,6 +151,10 @@ class CogWAMTorchEnv(EnvBase):
             obs[key] = Unbounded((), dtype=torch.int64)
         obs[keys.TRUE_SUBTASK] = Unbounded((keys.SUBTASK_LEN,), dtype=torch.int64)
         obs[keys.TRUE_MEMORY] = Unbounded((keys.MEMORY_LEN,), dtype=torch.int64)
+        if self.expert_relabel:
+            obs[keys.EXPERT_CHUNK] = Bounded(-1.0, 1.0, (self.horizon, ACTION_DIM), dtype=torch.float32)
+            obs[keys.EXPERT_PAD] = Categorical(2, (self.horizon,), dtype=torch.bool)
+            obs[keys.EXPERT_EXECUTED] = Categorical(2, (), dtype=torch.bool)
         self.observation_spec = obs
         action = Composite()
         action[keys.ACTION] = Bounded(-1.0, 1.0, (self.horizon, ACTION_DIM), dtype=torch.float32)
@@ -119,6 +167,7 @@ class CogWAMTorchEnv(EnvBase):
     # -- EnvBase -----------------------------------------------------------------------------------
     def _set_seed(self, seed: int | None) -> None:
         self._seed = seed
+        self._beta_rng = np.random.default_rng(None if seed is None else seed + 7_919)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         # ``reset(seed=s)`` seeds this episode (in a ParallelEnv, per worker through
@@ -127,10 +176,14 @@ class CogWAMTorchEnv(EnvBase):
         _, info = self.gym_env.reset(seed=seed)
         out = self._observation(info, shaping=0.0, steps=0, changed=False)
         out.update(self._done(False, False))
+        self._relabel(out, done=False, executed=False)
         return out
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         chunk = self._check_chunk(tensordict)
+        executed = False
+        if self.expert_relabel and self.beta > 0 and self._beta_rng.random() < self.beta:
+            chunk, executed = self._expert_chunk[0], True  # the expert's chunk at this tick (DAgger beta)
         index_before = self.gym_env.tracker.index
         reward, shaping, steps = 0.0, 0.0, 0
         terminated = truncated = False
@@ -147,7 +200,21 @@ class CogWAMTorchEnv(EnvBase):
         )
         out.set(keys.REWARD, torch.tensor([reward], dtype=torch.float32))
         out.update(self._done(terminated, truncated))
+        self._relabel(out, done=terminated or truncated, executed=executed)
         return out
+
+    def _relabel(self, out: TensorDict, done: bool, executed: bool) -> None:
+        if not self.expert_relabel:
+            return
+        if done:  # no future to relabel
+            chunk = np.zeros((self.horizon, ACTION_DIM), dtype=np.float32)
+            pad = np.ones(self.horizon, dtype=bool)
+        else:
+            chunk, pad = self.expert_chunk()
+        self._expert_chunk = (chunk, pad)
+        out.set(keys.EXPERT_CHUNK, torch.from_numpy(chunk.copy()))
+        out.set(keys.EXPERT_PAD, torch.from_numpy(pad.copy()))
+        out.set(keys.EXPERT_EXECUTED, torch.tensor(bool(executed)))
 
     # -- helpers -----------------------------------------------------------------------------------
     def _check_chunk(self, tensordict: TensorDictBase) -> np.ndarray:
@@ -265,6 +332,21 @@ def stale_steps(td: TensorDictBase) -> torch.Tensor:
     return (decision == keys.KEEP) & ~same
 
 
+def set_beta(env, beta: float) -> None:
+    """Sets DAgger's ``beta`` in every task env of a :func:`make_torchrl_env` env (single, serial or
+    parallel: batched envs forward the call to their workers)."""
+    base = env.base_env if isinstance(env, TransformedEnv) else env
+    if isinstance(base, CogWAMTorchEnv):
+        base.set_beta(beta)
+    elif base.is_closed:  # a closed batched env has no workers; a restart builds them from the factory
+        raise RuntimeError("set_beta on a closed env")
+    elif isinstance(base, SerialEnv):
+        for sub in base._envs:
+            sub.set_beta(beta)
+    else:  # ParallelEnv forwards the method call to every worker
+        base.set_beta(float(beta))
+
+
 class CogWAMTorchRLEnv(TransformedEnv):
     """What :func:`make_torchrl_env` returns: the (batched) env with the semantic primer and the stage
     reward; ``tokenizer`` is the tokenizer it encodes with."""
@@ -284,6 +366,8 @@ def make_torchrl_env(
     regen_cost: float = 0.0,
     dense_scale: float = 0.0,
     stale_cost: float = 0.0,
+    expert_relabel: bool = False,
+    beta: float = 0.0,
     mp_start_method: str | None = None,
     **make_kwargs,
 ) -> CogWAMTorchRLEnv:
@@ -300,6 +384,8 @@ def make_torchrl_env(
         regen_cost: reward cost per UPDATE (gate fine-tuning sets it).
         dense_scale: weight of the in-stage shaping term (0 = stage reward only).
         stale_cost: reward cost per KEEP on a stale state (see :class:`StageProgressReward`).
+        expert_relabel / beta: DAgger relabelling and mixing in every env (see :class:`CogWAMTorchEnv`;
+            :func:`set_beta` changes ``beta`` later).
         mp_start_method: ``ParallelEnv`` worker start method (TorchRL's default when None; ``"spawn"``
             needs the usual ``if __name__ == "__main__":`` guard in scripts).
         **make_kwargs: ``obs_mode``, ``image_size``, ``variant``, ``text`` ... for each env.
@@ -319,6 +405,8 @@ def make_torchrl_env(
             horizon=horizon,
             replan_interval=replan_interval,
             tokenizer=tokenizer,
+            expert_relabel=expert_relabel,
+            beta=beta,
             **make_kwargs,
         )
         for i in range(num_envs)

@@ -1,0 +1,19 @@
+"""``cogwam-rl finetune algo=exposure``: DAgger over the Semantic State (on-policy exposure correction)."""
+
+from .config import ExposureAlgo, ExposureConfig
+from .samples import MixedReplay, offline_samples, onpolicy_samples, training_views
+from .schedules import beta_at, rho_for
+from .train import collection_stats, finetune
+
+__all__ = [
+    "ExposureAlgo",
+    "ExposureConfig",
+    "MixedReplay",
+    "beta_at",
+    "collection_stats",
+    "finetune",
+    "offline_samples",
+    "onpolicy_samples",
+    "rho_for",
+    "training_views",
+]
