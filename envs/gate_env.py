@@ -42,10 +42,9 @@ class GateEnv(gym.Env):
         stale_cost: float = 0.0,
         seed: int | None = None,
     ) -> None:
-        from cogwam_rl.algos.eval.rollout import env_kwargs
         from cogwam_rl.policy import CogWAMPolicy, load_policy
 
-        from .torchrl_env import make_torchrl_env
+        from .torchrl_env import make_torchrl_env, policy_env_kwargs
 
         super().__init__()
         self.policy = checkpoint if isinstance(checkpoint, CogWAMPolicy) else load_policy(checkpoint)
@@ -54,7 +53,10 @@ class GateEnv(gym.Env):
         self.policy.eval()
         self.task = task
         self.env = make_torchrl_env(
-            task, regen_cost=regen_cost, stale_cost=stale_cost, **env_kwargs(self.policy, variant, max_steps)
+            task,
+            regen_cost=regen_cost,
+            stale_cost=stale_cost,
+            **policy_env_kwargs(self.policy, variant, max_steps),
         )
         d = self.policy.cfg.d_model
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(d,), dtype=np.float32)

@@ -332,6 +332,23 @@ def stale_steps(td: TensorDictBase) -> torch.Tensor:
     return (decision == keys.KEEP) & ~same
 
 
+def policy_env_kwargs(policy, variant: str = "std", max_steps: int = 0) -> dict:
+    """``make_torchrl_env`` keyword arguments that fit a policy (observations, chunking, tokenizer)."""
+    spec = policy.policy_spec
+    kw = dict(
+        variant=variant,
+        tokenizer=policy.tokenizer,
+        text=False,
+        horizon=spec.horizon,
+        replan_interval=spec.replan_interval,
+        obs_mode="state+pixels" if spec.cameras else "state",
+        image_size=spec.image_size,
+    )
+    if max_steps:
+        kw["max_episode_steps"] = int(max_steps)
+    return kw
+
+
 def set_beta(env, beta: float) -> None:
     """Sets DAgger's ``beta`` in every task env of a :func:`make_torchrl_env` env (single, serial or
     parallel: batched envs forward the call to their workers)."""

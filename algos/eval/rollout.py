@@ -46,28 +46,12 @@ from tensordict import TensorDictBase
 
 from cogwam_rl import keys
 from cogwam_rl.envs.torchrl_env import make_torchrl_env
+from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
 from cogwam_rl.labels import normalize
 from cogwam_rl.policy import TIMING_ACT, TIMING_DECIDE, TIMING_GENERATE
 from cogwam_rl.semantic_state import reset_values
 
 EpisodeCallback = Callable[[dict, dict], None]
-
-
-def env_kwargs(policy, variant: str, max_steps: int = 0) -> dict:
-    """``make_torchrl_env`` keyword arguments that fit the policy (observations, chunking, tokenizer)."""
-    spec = policy.policy_spec
-    kw = dict(
-        variant=variant,
-        tokenizer=policy.tokenizer,
-        text=False,
-        horizon=spec.horizon,
-        replan_interval=spec.replan_interval,
-        obs_mode="state+pixels" if spec.cameras else "state",
-        image_size=spec.image_size,
-    )
-    if max_steps:
-        kw["max_episode_steps"] = int(max_steps)
-    return kw
 
 
 class _Episode:

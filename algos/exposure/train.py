@@ -37,11 +37,11 @@ from cogwam_rl.checkpoint import load_extra, save_checkpoint
 from cogwam_rl.config import to_yaml
 from cogwam_rl.dataset import BatchSpec, DemoDataset
 from cogwam_rl.envs.torchrl_env import make_torchrl_env, set_beta
+from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 
 from ..bc.objective import total_loss, trim_padding
-from ..eval.rollout import env_kwargs
 from ..runlog import History, log_row, make_logger, restore_trainer, trainer_state
 from .config import ExposureConfig
 from .samples import MixedReplay, offline_samples, onpolicy_samples, training_views
