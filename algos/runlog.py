@@ -83,3 +83,12 @@ def log_row(logger, row: dict, step: int) -> None:
     for key, value in row.items():
         if key != "step" and isinstance(value, (int, float)):
             logger.log_scalar(key, float(value), step=step)
+
+
+def progress_bar(progress: bool, total: int, desc: str, *, initial: int = 0, unit: str = "it"):
+    """A tqdm bar (None when ``progress`` is off)."""
+    if not progress:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, desc=desc, unit=unit, dynamic_ncols=True)

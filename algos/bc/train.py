@@ -34,7 +34,7 @@ from cogwam_rl.dataset import BatchSpec, DemoDataset
 from cogwam_rl.policy import CogWAMModel
 from cogwam_rl.spec import PolicySpec
 
-from ..runlog import History, log_row, make_logger, restore_trainer, trainer_state
+from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
 from .config import PretrainConfig
 from .objective import total_loss, trim_padding
 from .plots import plot_training
@@ -220,7 +220,7 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
         f"pretrain: {len(train_ds)} frames of {', '.join(train_ds.tasks)}; "
         f"{n_params['trainable']:,} parameters"
     )
-    bar = _bar(progress, cfg.steps, start, cfg.name)
+    bar = progress_bar(progress, cfg.steps, f"pretrain {cfg.name}", initial=start, unit="step")
     t0, last_val = time.perf_counter(), {}
     model.train()
     for step in range(start, cfg.steps):
@@ -299,11 +299,3 @@ def _resume(folder: Path, model, opt, g, cfg: PretrainConfig) -> int:
     except (RuntimeError, KeyError, ValueError) as err:
         raise ValueError(f"cannot resume from {folder}: its state does not fit this model ({err})") from None
     return int(trainer["step"])
-
-
-def _bar(progress: bool, total: int, start: int, name: str):
-    if not progress:
-        return None
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, initial=start, desc=f"pretrain {name}", unit="step", dynamic_ncols=True)

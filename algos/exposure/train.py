@@ -42,7 +42,7 @@ from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 
 from ..bc.objective import total_loss, trim_padding
-from ..runlog import History, log_row, make_logger, restore_trainer, trainer_state
+from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
 from .config import ExposureConfig
 from .samples import MixedReplay, offline_samples, onpolicy_samples, training_views
 from .schedules import BETA_KINDS, RHO_KINDS, beta_at, rho_for
@@ -198,11 +198,7 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
         auto_register_policy_transforms=False,
     )
     collector.set_seed(seed_for("finetune", 1000 * cfg.seed + 700 + start))
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=a.iterations, initial=start, desc="finetune exposure", unit="it", dynamic_ncols=True)
+    bar = progress_bar(progress, a.iterations, "finetune exposure", initial=start)
     t0 = time.perf_counter()
     it = start
     try:

@@ -45,7 +45,7 @@ from cogwam_rl.gates import ActorGate
 from cogwam_rl.policy import CogWAMPolicy, load_policy
 from cogwam_rl.seeds import seed_for
 
-from ..runlog import History, log_row, make_logger, restore_trainer, trainer_state
+from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
 from .config import PPOGateConfig
 
 VALUE = "state_value"
@@ -330,7 +330,7 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
         auto_register_policy_transforms=False,  # the env already holds the semantic primer
     )
     collector.set_seed(seed_for("finetune", 1000 * cfg.seed + start))
-    bar = _bar(progress, a.iterations, start, a.name)
+    bar = progress_bar(progress, a.iterations, f"finetune {a.name}", initial=start)
     t0 = time.perf_counter()
     it = start
     try:
@@ -438,11 +438,3 @@ def _update(loss_module, head, reference, buffer, opt, a, n: int) -> dict:
                 sums[k] = sums.get(k, 0.0) + float(v.detach().mean())
             count += 1
     return {k: v / max(1, count) for k, v in sums.items()}
-
-
-def _bar(progress: bool, total: int, start: int, name: str):
-    if not progress:
-        return None
-    from tqdm.auto import tqdm
-
-    return tqdm(total=total, initial=start, desc=f"finetune {name}", unit="it", dynamic_ncols=True)

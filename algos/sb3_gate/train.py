@@ -29,7 +29,7 @@ from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 
 from ..finetune_config import FinetuneCommon
-from ..runlog import History, log_row, make_logger
+from ..runlog import History, log_row, make_logger, progress_bar
 
 LEARNERS = ("PPO", "A2C", "DQN")
 
@@ -189,11 +189,7 @@ def finetune(cfg: SB3GateConfig, progress: bool = True) -> dict:
     model = getattr(sb3, a.learner)("MlpPolicy", venv, **kwargs)
     history = History(out / "history.jsonl", keep_until=0)
     logger = make_logger(cfg.logger, out)
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=a.total_timesteps, desc=f"finetune sb3 {a.learner}", unit="step", dynamic_ncols=True)
+    bar = progress_bar(progress, a.total_timesteps, f"finetune sb3 {a.learner}", unit="step")
     episodes = _Episodes(history, logger, bar)
     print(f"[finetune sb3] {a.learner} on GateEnv x {len(cfg.tasks)} from {cfg.checkpoint} -> {out}")
     t0 = time.perf_counter()
