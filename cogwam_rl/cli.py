@@ -91,8 +91,7 @@ def _demos(overrides: list[str], progress: bool) -> None:
 
 
 def _pretrain(overrides: list[str], progress: bool) -> None:
-    from cogwam_rl.algos.bc import PretrainConfig
-    from cogwam_rl.algos.compare_gates import train
+    from cogwam_rl.algos.bc import PretrainConfig, train
 
     train(compose("pretrain", overrides, PretrainConfig), progress=progress)
 
