@@ -180,3 +180,16 @@ def test_reset_seed_kwarg_seeds_the_episode():
     both = batched.reset(list_of_kwargs=[{"seed": 7}, {"seed": 123}])
     assert torch.equal(both[keys.STATE][1], ref[keys.STATE])
     assert not torch.equal(both[keys.STATE][0], ref[keys.STATE])
+
+
+def test_partial_reset_keeps_observations_and_resets_only_those_rows():
+    """One env of a batch ending (a Collector's partial reset): the semantic reset values go to that row,
+    the other rows keep their carried state, and no observation is lost (TorchRL 0.14's primer drops them)."""
+    env = make_torchrl_env(["sequence_press", "drawer", "stack"], num_envs=3)
+    td = env.reset()
+    td.set(keys.SEM_MEMORY_LEN, torch.tensor([5, 6, 7]))
+    td.set("_reset", torch.tensor([[False], [True], [False]]))
+    out = env.reset(td)
+    assert out.get(keys.SEM_MEMORY_LEN).tolist() == [5, 2, 7]  # "None." is 2 tokens
+    assert out.get(keys.STATE).shape == (3, 304) and keys.TRUE_SUBTASK in out.keys(True, True)
+    env.close()
