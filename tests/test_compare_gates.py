@@ -118,7 +118,8 @@ def test_compare_gates_command_line_and_saved_gate(runs, tmp_path, capsys):
     assert "| saved |" in capsys.readouterr().out
     rows = json.loads((tmp_path / "cmp" / "compare.json").read_text())["rows"]
     assert rows[1]["gate"] == "event"  # the checkpoint's saved gate
-    assert rows[0]["overall"] == rows[1]["overall"]
+    untimed = [{k: v for k, v in r["overall"].items() if not k.endswith("_ms")} for r in rows]
+    assert untimed[0] == untimed[1]  # the same gate: the same episodes (timings differ between processes)
 
 
 def test_missing_checkpoint_and_bad_baseline_are_named(runs, tmp_path):
