@@ -51,6 +51,20 @@ def save_png_atomic(path: str | os.PathLike, image) -> Path:
     return write_bytes_atomic(path, buf.getvalue())
 
 
+def save_figure_atomic(fig, path: str | os.PathLike, dpi: int = 90) -> Path:
+    """Saves a matplotlib figure as PNG (atomically) and closes it."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, format="png", dpi=dpi)
+    finally:
+        plt.close(fig)
+    return write_bytes_atomic(path, buf.getvalue())
+
+
 @contextmanager
 def atomic_dir(path: str | os.PathLike) -> Iterator[Path]:
     """Yields a temporary folder beside ``path``; on success it replaces ``path`` (an existing folder is

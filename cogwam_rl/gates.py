@@ -31,6 +31,9 @@ import abc
 from dataclasses import dataclass
 
 import torch
+from tensordict import TensorDict
+
+from . import keys
 
 
 @dataclass
@@ -148,10 +151,6 @@ class ActorGate(Gate):
         self.actor, self.spec = actor, spec
 
     def step(self, inp: GateInput) -> tuple[torch.Tensor, dict]:
-        from tensordict import TensorDict
-
-        from . import keys
-
         if inp.features is None:
             raise ValueError(f"the {self.spec} gate needs the decision features")
         td = TensorDict({keys.GATE_FEATURES: inp.features}, batch_size=[inp.features.shape[0]])

@@ -143,6 +143,13 @@ def write_update(
     return td
 
 
+def subtask_matches(
+    subtask: torch.Tensor, subtask_len: torch.Tensor, true_subtask: torch.Tensor, true_len: torch.Tensor
+) -> torch.Tensor:
+    """``[*B]`` bool: the carried subtask (ids ``[*B, Ls]``, length) is the true one, token for token."""
+    return (subtask == true_subtask).all(-1) & (subtask_len == true_len)
+
+
 def decode_state(td: TensorDictBase, tokenizer: Tokenizer) -> list[tuple[str, str]]:
     """``(memory text, subtask text)`` per env of a ``[*B]`` tensordict's root semantic state."""
     flat = td.reshape(-1) if td.batch_dims else td.unsqueeze(0)

@@ -23,7 +23,7 @@ from torchrl.envs import EnvBase, ParallelEnv, SerialEnv, Transform, Transformed
 
 from cogwam_rl import keys
 from cogwam_rl.labels import memory_text
-from cogwam_rl.semantic_state import make_tensordict_primer
+from cogwam_rl.semantic_state import make_tensordict_primer, subtask_matches
 from cogwam_rl.spec import PolicySpec
 from cogwam_rl.tokenizer import Tokenizer
 
@@ -167,12 +167,13 @@ class CogWAMTorchEnv(EnvBase):
     # -- EnvBase -----------------------------------------------------------------------------------
     def _set_seed(self, seed: int | None) -> None:
         self._seed = seed
-        self._beta_rng = np.random.default_rng(None if seed is None else seed + 7_919)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         # ``reset(seed=s)`` seeds this episode (in a ParallelEnv, per worker through
         # ``reset(list_of_kwargs=[{"seed": s0}, ...])``); else ``set_seed``'s seed, once
         seed, self._seed = kwargs.get("seed", self._seed), None
+        if seed is not None:  # DAgger's mixing draws follow the episode seed
+            self._beta_rng = np.random.default_rng(seed + 7_919)
         _, info = self.gym_env.reset(seed=seed)
         out = self._observation(info, shaping=0.0, steps=0, changed=False)
         out.update(self._done(False, False))
@@ -327,8 +328,12 @@ def stale_steps(td: TensorDictBase) -> torch.Tensor:
     decision = td.get(keys.GATE_DECISION, None)
     if decision is None:
         raise KeyError(f"stale_cost needs the policy's {keys.GATE_DECISION}")
-    same = (td.get(keys.SEM_SUBTASK) == td.get(keys.TRUE_SUBTASK)).all(-1)
-    same = same & (td.get(keys.SEM_SUBTASK_LEN) == td.get(keys.TRUE_SUBTASK_LEN))
+    same = subtask_matches(
+        td.get(keys.SEM_SUBTASK),
+        td.get(keys.SEM_SUBTASK_LEN),
+        td.get(keys.TRUE_SUBTASK),
+        td.get(keys.TRUE_SUBTASK_LEN),
+    )
     return (decision == keys.KEEP) & ~same
 
 

@@ -26,7 +26,7 @@ def plot_training(rows: list[dict], path: Path) -> Path | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from cogwam_rl.atomic import write_bytes_atomic
+    from cogwam_rl.atomic import save_figure_atomic
 
     fig, axes = plt.subplots(1, 3, figsize=(15, 4))
     ax = axes[0]
@@ -56,9 +56,4 @@ def plot_training(rows: list[dict], path: Path) -> Path | None:
     ax.legend(loc="upper left", fontsize=8)
     twin.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
-    import io
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    return write_bytes_atomic(path, buf.getvalue())
+    return save_figure_atomic(fig, path)

@@ -3,10 +3,9 @@ timelines with one row per gate."""
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
-from cogwam_rl.atomic import write_bytes_atomic
+from cogwam_rl.atomic import save_figure_atomic
 
 
 def _plt():
@@ -19,11 +18,8 @@ def _plt():
 
 
 def _save(fig, path: Path) -> Path:
-    buf = io.BytesIO()
     fig.tight_layout()
-    fig.savefig(buf, format="png", dpi=100)
-    _plt().close(fig)
-    return write_bytes_atomic(path, buf.getvalue())
+    return save_figure_atomic(fig, path, dpi=100)
 
 
 def plot_bars(rows: list[dict], path: Path) -> Path | None:

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
-from cogwam_rl.atomic import write_bytes_atomic
+from cogwam_rl.atomic import save_figure_atomic
 
 
 def plot_exposure(rows: list[dict], path: Path) -> Path | None:
@@ -37,7 +36,4 @@ def plot_exposure(rows: list[dict], path: Path) -> Path | None:
     for ax in axes:
         ax.set_xlabel("iteration")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    return write_bytes_atomic(path, buf.getvalue())
+    return save_figure_atomic(fig, path)

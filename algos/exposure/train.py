@@ -32,7 +32,7 @@ from pathlib import Path
 import torch
 
 from cogwam_rl import keys
-from cogwam_rl.atomic import write_json_atomic, write_text_atomic
+from cogwam_rl.atomic import atomic_dir, write_json_atomic, write_text_atomic
 from cogwam_rl.checkpoint import load_extra, save_checkpoint
 from cogwam_rl.config import to_yaml
 from cogwam_rl.dataset import BatchSpec, DemoDataset
@@ -40,6 +40,7 @@ from cogwam_rl.envs.torchrl_env import make_torchrl_env, set_beta
 from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
+from cogwam_rl.semantic_state import subtask_matches
 
 from ..bc.objective import total_loss, trim_padding
 from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
@@ -53,8 +54,12 @@ TRAINER = "exposure_trainer"
 def collection_stats(data) -> dict:
     """Closed-loop semantic accuracy (the subtask after the decision equals the true one, per replanning
     step, in percent), the expert-executed share, and SR / SSR of the episodes that ended."""
-    same = (data.get(("next", *keys.SEM_SUBTASK)) == data.get(keys.TRUE_SUBTASK)).all(-1)
-    same = same & (data.get(("next", *keys.SEM_SUBTASK_LEN)) == data.get(keys.TRUE_SUBTASK_LEN))
+    same = subtask_matches(
+        data.get(("next", *keys.SEM_SUBTASK)),
+        data.get(("next", *keys.SEM_SUBTASK_LEN)),
+        data.get(keys.TRUE_SUBTASK),
+        data.get(keys.TRUE_SUBTASK_LEN),
+    )
     done = data.get(("next", keys.DONE)).reshape(data.batch_size)
     out = {
         "sem_acc": 100.0 * float(same.float().mean()),
@@ -127,17 +132,8 @@ def _save(out: Path, policy, opt, generator, it: int, last: dict, buffer, cfg: E
         extra_tensors={TRAINER: tensors},
         extra_json={TRAINER: meta},
     )
-    tmp = out / ".onpolicy_buffer.tmp"
-    if tmp.exists():
-        import shutil
-
-        shutil.rmtree(tmp)
-    buffer.online.dumps(tmp)
-    if (out / "onpolicy_buffer").exists():
-        import shutil
-
-        shutil.rmtree(out / "onpolicy_buffer")
-    tmp.rename(out / "onpolicy_buffer")
+    with atomic_dir(out / "onpolicy_buffer") as tmp:
+        buffer.online.dumps(tmp)
 
 
 def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
@@ -231,7 +227,7 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
             last = {k: row[k] for k in ("sem_acc", "ssr") if k in row}
             if it < a.iterations:
                 set_beta(env, _beta(cfg, it, last))  # for the next collection
-            if it % a.checkpoint_every == 0 or it == a.iterations:
+            if it % a.checkpoint_every == 0 and it < a.iterations:  # the last one is written below
                 _save(out, policy, opt, generator, it, last, buffer, cfg)
             if bar is not None:
                 bar.update(1)

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cogwam_rl.atomic import write_bytes_atomic
+from cogwam_rl.atomic import save_figure_atomic
 
 
 def plot_finetune(rows: list[dict], path: Path) -> Path | None:
     """Reward, UPDATE share and regenerations per episode, SR / SSR of finished episodes, cost and KL."""
     if not rows:
         return None
-    import io
 
     import matplotlib
 
@@ -42,7 +41,4 @@ def plot_finetune(rows: list[dict], path: Path) -> Path | None:
     for ax in axes:
         ax.set_xlabel("iteration")
     fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    return write_bytes_atomic(path, buf.getvalue())
+    return save_figure_atomic(fig, path)

@@ -367,7 +367,7 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
             }
             history.append(row)
             log_row(logger, row, it)
-            if it % a.checkpoint_every == 0 or it == a.iterations:
+            if it % a.checkpoint_every == 0 and it < a.iterations:  # the last one is written below
                 _save(out, policy, critic, opt, it, cost, cfg, mean_dec)
             if bar is not None:
                 bar.update(1)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from stable_baselines3.common.callbacks import BaseCallback
 from torch import nn
 
 from cogwam_rl.atomic import write_json_atomic, write_text_atomic
@@ -98,39 +99,31 @@ def _check(cfg: SB3GateConfig) -> None:
         raise ValueError("algo.total_timesteps, algo.n_steps and algo.batch_size must be >= 1")
 
 
-class _Episodes:
-    """SB3 callback: one ``history.jsonl`` row (and logger scalars) per finished episode, and a bar."""
+class EpisodeLog(BaseCallback):
+    """SB3 callback: one ``history.jsonl`` row (and logger scalars) per finished episode; moves the bar."""
 
     def __init__(self, history: History, logger, bar) -> None:
-        from stable_baselines3.common.callbacks import BaseCallback
+        super().__init__()
+        self.history, self.tb, self.bar, self.count = history, logger, bar, 0
 
-        outer = self
-
-        class Callback(BaseCallback):
-            def _on_step(self) -> bool:
-                for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
-                    if done:
-                        outer.add(self.num_timesteps, info)
-                if outer.bar is not None:
-                    outer.bar.n = min(outer.bar.total, self.num_timesteps)
-                    outer.bar.refresh()
-                return True
-
-        self.callback = Callback()
-        self.history, self.logger, self.bar, self.count = history, logger, bar, 0
-
-    def add(self, step: int, info: dict) -> None:
-        self.count += 1
-        row = {
-            "episode": self.count,
-            "timesteps": int(step),
-            "return": float(info.get("episode", {}).get("r", np.nan)),
-            "ssr": 100.0 * info["ssr"],
-            "sr": 100.0 * float(info["success"]),
-            "regen_per_episode": info["regen"],
-        }
-        self.history.append(row)
-        log_row(self.logger, row, int(step))
+    def _on_step(self) -> bool:
+        for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
+            if done:
+                self.count += 1
+                row = {
+                    "episode": self.count,
+                    "timesteps": int(self.num_timesteps),
+                    "return": float(info.get("episode", {}).get("r", np.nan)),
+                    "ssr": 100.0 * info["ssr"],
+                    "sr": 100.0 * float(info["success"]),
+                    "regen_per_episode": info["regen"],
+                }
+                self.history.append(row)
+                log_row(self.tb, row, int(self.num_timesteps))
+        if self.bar is not None:
+            self.bar.n = min(self.bar.total, self.num_timesteps)
+            self.bar.refresh()
+        return True
 
 
 def finetune(cfg: SB3GateConfig, progress: bool = True) -> dict:
@@ -190,11 +183,11 @@ def finetune(cfg: SB3GateConfig, progress: bool = True) -> dict:
     history = History(out / "history.jsonl", keep_until=0)
     logger = make_logger(cfg.logger, out)
     bar = progress_bar(progress, a.total_timesteps, f"finetune sb3 {a.learner}", unit="step")
-    episodes = _Episodes(history, logger, bar)
+    episodes = EpisodeLog(history, logger, bar)
     print(f"[finetune sb3] {a.learner} on GateEnv x {len(cfg.tasks)} from {cfg.checkpoint} -> {out}")
     t0 = time.perf_counter()
     try:
-        model.learn(total_timesteps=a.total_timesteps, callback=episodes.callback)
+        model.learn(total_timesteps=a.total_timesteps, callback=episodes)
     finally:
         if bar is not None:
             bar.close()
