@@ -31,6 +31,22 @@ def list_tasks() -> list[str]:
     return list(TASKS)
 
 
+def task_versions(tasks=None) -> dict[str, int]:
+    """``{task: version}``: a task's version is bumped whenever what its episodes show or do changes, so
+    demonstrations and cached evaluations recorded with an older version are not mixed with new ones."""
+    return {name: _task_class(name).version for name in (list_tasks() if tasks is None else tasks)}
+
+
+def check_task_versions(recorded: dict[str, int] | None, tasks, where: str) -> None:
+    """Raises ``ValueError`` naming every task of ``tasks`` whose recorded version (1 when the record
+    predates versions) is not the current one."""
+    recorded = recorded or {}
+    stale = {t: (recorded.get(t, 1), v) for t, v in task_versions(tasks).items() if recorded.get(t, 1) != v}
+    if stale:
+        detail = ", ".join(f"{t} v{old} (now v{new})" for t, (old, new) in stale.items())
+        raise ValueError(f"{where} was recorded with older tasks: {detail}; regenerate it")
+
+
 def task_variants(task: str) -> tuple[str, ...]:
     return _task_class(task).variants
 
@@ -106,6 +122,7 @@ def __getattr__(name: str):
 __all__ = [
     "ACTION_DIM",
     "CogWAMEnv",
+    "check_task_versions",
     "EnvSnapshot",
     "Expert",
     "GateEnv",
@@ -114,4 +131,5 @@ __all__ = [
     "make",
     "make_expert",
     "suite_texts",
+    "task_versions",
 ]

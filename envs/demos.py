@@ -35,7 +35,7 @@ from cogwam_rl.labels import memory_text
 from cogwam_rl.seeds import seed_for
 from cogwam_rl.tokenizer import Tokenizer
 
-from . import list_tasks, make, make_expert, task_variants
+from . import check_task_versions, list_tasks, make, make_expert, task_variants, task_versions
 from .scene import CAMERAS
 
 
@@ -313,16 +313,31 @@ def _load_or_start(meta_path: Path, cfg: DemosConfig, tokenizer: Tokenizer) -> d
                 f"{meta_path.parent} holds a dataset made with another config ({meta['config']}); "
                 "choose a new out= or repeat the same settings to resume"
             )
+        check_task_versions(meta.get("task_versions"), cfg.tasks or list_tasks(), str(meta_path.parent))
         meta["complete"] = False
         return meta
     return {
         "layout_version": LAYOUT_VERSION,
         "config": fingerprint,
+        "task_versions": task_versions(cfg.tasks or None),
         "vocab_version": tokenizer.version,
         "vocab_hash": tokenizer.hash,
         "complete": False,
         "shards": [],
     }
+
+
+def check_demo_versions(folder: str | Path, tasks=None) -> None:
+    """Raises ``ValueError`` if the dataset at ``folder`` recorded any of ``tasks`` (default: all of its
+    tasks) with an older task version than the env's (see :func:`cogwam_rl.envs.task_versions`)."""
+    meta_path = Path(folder) / "metadata.json"
+    if not meta_path.is_file():
+        return
+    meta = json.loads(meta_path.read_text())
+    recorded = meta.get("config", {}).get("tasks") or list_tasks()
+    check_task_versions(
+        meta.get("task_versions"), [t for t in recorded if not tasks or t in tasks], str(folder)
+    )
 
 
 def format_summary(meta: dict) -> str:

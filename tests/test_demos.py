@@ -128,3 +128,18 @@ def test_pixel_demonstrations(tmp_path):
     batch = DemoDataset(tmp_path / "pix", "all").physical_batch(4)
     img = batch[keys.image_key("wrist_left")]
     assert img.shape == (4, 3, 32, 32) and img.dtype == torch.uint8 and img.float().std() > 1
+
+
+def test_demos_recorded_with_an_older_task_version_are_refused(tmp_path):
+    from cogwam_rl.envs import check_task_versions, task_versions
+    from cogwam_rl.envs.demos import check_demo_versions
+
+    assert task_versions(["sequence_press", "handover"]) == {"sequence_press": 2, "handover": 1}
+    folder = tmp_path / "old"
+    folder.mkdir()
+    # a dataset from before versions: every task counts as v1, so sequence_press (v2) is stale
+    (folder / "metadata.json").write_text(json.dumps({"config": {"tasks": ["sequence_press", "handover"]}}))
+    with pytest.raises(ValueError, match=r"sequence_press v1 \(now v2\)"):
+        check_demo_versions(folder)
+    check_demo_versions(folder, ["handover"])  # the handover part is still current
+    check_task_versions(task_versions(), None, "x")

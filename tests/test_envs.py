@@ -8,7 +8,7 @@ import pytest
 
 import cogwam_rl.envs as E
 from cogwam_rl.envs import layout
-from cogwam_rl.envs.tasks.sequence_press import OBSERVE_STEP, SHOW_STEPS
+from cogwam_rl.envs.tasks.sequence_press import FEEDBACK_STEPS, OBSERVE_STEP, SHOW_STEPS
 
 TASKS = E.list_tasks()
 INFO_KEYS = {
@@ -170,6 +170,31 @@ def test_sequence_press_panel_goes_dark_and_hides_the_order():
     assert not dark["slot_visible"][lamp_rows].any() and not dark["slot_color"][lamp_rows].any()
     assert dark["slot_mask"][lamp_rows].all()  # the slots stay, their content is hidden
     assert trace[OBSERVE_STEP][2]["stage_done_step"][0] == OBSERVE_STEP
+
+
+def test_sequence_press_press_lights_its_lamp_for_one_interval():
+    """A correct press shows on the panel (the transition is observable), then the lamp goes dark."""
+    env = E.make("sequence_press")
+    trace = _expert_rollout(env, seed=4)
+    order = env.task.order
+    first = next(t for t, (_, _, info) in enumerate(trace) if info["stage_done_step"][1] >= 0)
+    lamps = lambda t: layout.split_state(trace[t][0]["state"])  # noqa: E731
+    before, on, off = lamps(first - 1), lamps(first), lamps(first + FEEDBACK_STEPS)
+    assert first > SHOW_STEPS and not before["slot_visible"][4:8].any()
+    assert on["slot_visible"][4:8].tolist() == [True, False, False, False]
+    assert layout.COLORS[int(np.argmax(on["slot_color"][4]))] == order[0]
+    assert lamps(first + FEEDBACK_STEPS - 1)["slot_visible"][4]
+    assert not off["slot_visible"][4] and not off["slot_color"][4].any()  # history is hidden again
+    # snapshots carry the feedback: restoring mid-feedback shows the same lamps
+    env.reset(seed=4)
+    expert = E.make_expert(env)
+    obs, info = env.reset(seed=4)
+    for _ in range(first + 2):
+        obs, _, _, _, info = env.step(expert.act(obs, info))
+    snap = env.get_state()
+    env.reset(seed=9)
+    env.set_state(snap)
+    assert env.task.feedback()[0] and env.task.visible()[4]
 
 
 def test_sequence_press_buttons_are_locked_while_lit_and_out_of_order_press_fails():

@@ -52,16 +52,21 @@ def dataset_folders(cfg: PretrainConfig, progress: bool = True) -> list[Path]:
     if cfg.data:
         return [Path(p) for p in cfg.data]
     from cogwam_rl.envs import list_tasks
-    from cogwam_rl.envs.demos import DemosConfig, make_demos
+    from cogwam_rl.envs.demos import DemosConfig, check_demo_versions, make_demos
 
     tasks = list(cfg.tasks) or list_tasks()
     tag = "all" if not cfg.tasks else "-".join(sorted(tasks))
     noise = f"-noise{cfg.demo_noise:g}" if cfg.demo_noise else ""
     out = Path("data") / f"demos-{tag}-{'-'.join(cfg.variants)}-{cfg.demo_episodes}{noise}"
-    if (
-        not (out / "metadata.json").is_file()
-        or not json.loads((out / "metadata.json").read_text())["complete"]
-    ):
+    meta = json.loads((out / "metadata.json").read_text()) if (out / "metadata.json").is_file() else {}
+    try:
+        check_demo_versions(out)
+    except ValueError as err:  # this run's own generated folder: set it aside (nothing is deleted)
+        stale = out.with_name(f"{out.name}.stale-{int(time.time())}")
+        print(f"pretrain: {err}; moving it to {stale}")
+        out.rename(stale)
+        meta = {}
+    if not meta.get("complete"):
         print(f"pretrain: generating {cfg.demo_episodes} demonstrations per task and variant into {out}")
         demos = DemosConfig(
             tasks=tasks,
@@ -79,7 +84,11 @@ def load_data(
 ) -> tuple[DemoDataset, DemoDataset | None, list[Path]]:
     """``(train, val, folders)`` over every folder, restricted to ``cfg.tasks``; ``val`` is None when no
     held-out episode exists (validation is then skipped)."""
+    from cogwam_rl.envs.demos import check_demo_versions
+
     folders = dataset_folders(cfg, progress)
+    for folder in folders:
+        check_demo_versions(folder, cfg.tasks)
     tasks = list(cfg.tasks) or None
     train = DemoDataset.concat([DemoDataset(p, "train", tasks=tasks) for p in folders])
     try:

@@ -7,9 +7,10 @@ Layout::
     <root>/<key>/<task>/<variant>/<seed>.npz     its trace (executed actions, semantic texts per tick)
 
 ``key`` hashes the policy's content (:func:`policy_fingerprint`: weights, model config, spec and
-vocabulary, so a checkpoint and the same policy in memory share entries), the gate spec, the step limit
-and the batch width (``workers``: batched records depend on their batch partners, see ``rollout``), and
-:data:`RECORD_FORMAT`, bumped whenever the record's fields or the rollout change.
+vocabulary, so a checkpoint and the same policy in memory share entries), the gate spec, the step limit,
+the batch width (``workers``: batched records depend on their batch partners, see ``rollout``), the
+task versions (:func:`cogwam_rl.envs.task_versions`) and :data:`RECORD_FORMAT`, bumped whenever the
+record's fields or the rollout change.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import numpy as np
 import torch
 
 from cogwam_rl.atomic import write_bytes_atomic, write_json_atomic
+from cogwam_rl.envs import task_versions
 
 RECORD_FORMAT = "cogwam-rl/eval-episode-1"
 
@@ -58,6 +60,7 @@ class EpisodeCache:
             "gate": gate,
             "max_steps": int(max_steps),
             "workers": int(workers),
+            "tasks": task_versions(),
         }
         self.key = hashlib.sha256(json.dumps(self.fields, sort_keys=True).encode()).hexdigest()[:16]
         self.folder = Path(root) / self.key

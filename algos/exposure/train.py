@@ -36,6 +36,7 @@ from cogwam_rl.atomic import atomic_dir, write_json_atomic, write_text_atomic
 from cogwam_rl.checkpoint import load_extra, save_checkpoint
 from cogwam_rl.config import to_yaml
 from cogwam_rl.dataset import BatchSpec, DemoDataset
+from cogwam_rl.envs.demos import check_demo_versions
 from cogwam_rl.envs.torchrl_env import make_torchrl_env, set_beta
 from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
 from cogwam_rl.policy import load_policy
@@ -152,6 +153,8 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
     if not policy.cfg.semantic:
         raise ValueError(f"{cfg.checkpoint} has no Semantic State (semantic=false): nothing to expose")
     folders = demo_folders(cfg, progress)
+    for folder in folders:
+        check_demo_versions(folder, cfg.tasks)
     demos = DemoDataset.concat([DemoDataset(p, "train", tasks=list(cfg.tasks)) for p in folders])
     spec = BatchSpec(horizon=policy.cfg.horizon)
     buffer = MixedReplay(

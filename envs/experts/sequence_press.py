@@ -1,4 +1,4 @@
-"""Expert for ``sequence_press``: press the due button with the arm on its side, pre-position the other."""
+"""Expert for ``sequence_press``: press the due button with the arm on its side; the other waits at home."""
 
 from __future__ import annotations
 
@@ -25,15 +25,8 @@ class SequencePressExpert(Expert):
         # hover over the first button while the panel is lit (the buttons are locked until it goes dark)
         target = top + np.array([0, 0, HOVER]) if task.lit else top - np.array([0, 0, PRESS_BELOW])
         out[arm] = self.transit(arm, target, grip=GRIP_CLOSED, safe_z=top[2] + HOVER, speed=SPEED)
+        # The other arm waits at home. Pre-positioning it over its next button (task v1) made the pose
+        # show the next subtask, a shortcut around the memory that closed-loop policies cannot rely on.
         other = "right" if arm == "left" else "left"
-        upcoming = [c for c in due[1:] if task.arm_for(c) == other]
-        if upcoming:
-            nxt = task.button_top(upcoming[0])
-            out[other] = self.transit(
-                other, nxt + np.array([0, 0, HOVER]), grip=GRIP_CLOSED, safe_z=nxt[2] + HOVER, speed=SPEED
-            )
-        else:
-            out[other] = self.transit(
-                other, HOME[other], grip=GRIP_CLOSED, safe_z=HOME[other][2], speed=SPEED
-            )
+        out[other] = self.transit(other, HOME[other], grip=GRIP_CLOSED, safe_z=HOME[other][2], speed=SPEED)
         return out

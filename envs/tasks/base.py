@@ -43,6 +43,7 @@ class Task(abc.ABC):
     variants: ClassVar[tuple[str, ...]] = ("std",)
     max_steps: ClassVar[int] = 300
     description: ClassVar[str] = ""
+    version: ClassVar[int] = 1  # bump when episodes change (demos and the evaluation cache record it)
 
     def __init__(self, variant: str = "std") -> None:
         if variant not in self.variants:

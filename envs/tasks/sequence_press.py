@@ -8,6 +8,12 @@ nothing in the observation shows the order or which presses are done: buttons sp
 report zeros. The buttons are locked (their slide joints have no travel) while the panel is lit, so
 every press happens from memory. Pressing a button that is not due (out of order, or not in the
 order) fails the episode; pressing an already-pressed colour again is ignored.
+
+Press feedback: a correct press lights its place on the panel (lamp ``k`` for the ``k``-th press, in
+the pressed colour) for ``FEEDBACK_STEPS`` control steps, one replanning interval, then the lamp goes
+dark again. The moment of a transition is observable at the next replanning step, as the paper's gate
+assumes (Sec. 3.3: the observation shows the semantic transition), while its history is not: once the
+lamp is dark nothing shows which presses are done, and the order itself is never shown again.
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ BUTTON_Y = -0.02
 PANEL_POS = (0.0, 0.3, 0.0)
 SHOW_STEPS = 40
 OBSERVE_STEP = 10
+FEEDBACK_STEPS = 10  # a correct press lights its panel lamp this long (one replanning interval)
 PRESS_DEPTH = 0.007
 RELEASE_DEPTH = 0.003
 CAP_TOP = 0.032  # cap top above the housing origin
@@ -49,6 +56,7 @@ class SequencePress(Task):
     name = "sequence_press"
     variants = ("std", "rand")
     max_steps = 360
+    version = 2  # v2: press feedback lamps; the expert's idle arm waits at home
     description = "memorise a colour order shown for 40 steps, then press the buttons in that order"
 
     @classmethod
@@ -86,6 +94,7 @@ class SequencePress(Task):
         self.offsets = np.zeros((len(BUTTON_COLORS), 2))
         self.n_pressed = 0
         self.down = np.zeros(len(BUTTON_COLORS), dtype=bool)
+        self.pressed_at = np.full(len(BUTTON_COLORS), -1, dtype=np.int64)  # control step of press k
         self.t = 0
 
     # -- episode -----------------------------------------------------------------------------------
@@ -108,6 +117,7 @@ class SequencePress(Task):
         self.instruction = INSTRUCTIONS[int(rng.integers(len(INSTRUCTIONS)))]
         self.n_pressed = 0
         self.down[:] = False
+        self.pressed_at[:] = -1
         self.t = 0
         self._apply_model()
 
@@ -125,8 +135,18 @@ class SequencePress(Task):
             self.model.geom_rgba[geom] = RGBA[color]
         for k, color in enumerate(self.distractors):
             self.model.geom_rgba[self.model.geom(f"distractor{k}").id] = RGBA[color]
-        for i, geom in enumerate(self._lamps):
-            on = lit and i < len(self.order)
+        self._paint_lamps()
+
+    def feedback(self) -> np.ndarray:
+        """``[4]`` bool: which panel lamps show press feedback now (press ``k`` within FEEDBACK_STEPS)."""
+        return (self.pressed_at >= 0) & (self.t - self.pressed_at < FEEDBACK_STEPS)
+
+    def _lamp_on(self) -> np.ndarray:
+        shown = np.arange(len(BUTTON_COLORS)) < len(self.order)
+        return shown & (self.lit | self.feedback())
+
+    def _paint_lamps(self) -> None:
+        for i, (geom, on) in enumerate(zip(self._lamps, self._lamp_on(), strict=True)):
             self.model.geom_rgba[geom] = RGBA[self.order[i]] if on else DARK_RGBA
 
     @property
@@ -180,12 +200,18 @@ class SequencePress(Task):
         return buttons + lamps + distractors
 
     def visible(self) -> np.ndarray:
-        return self._visible_lit if self.lit else self._visible_dark
+        if self.lit:
+            return self._visible_lit
+        vis = self._visible_dark.copy()
+        vis[len(BUTTON_COLORS) : 2 * len(BUTTON_COLORS)] = self._lamp_on()
+        return vis
 
     def after_step(self, t: int) -> None:
         self.t = t
         if t == SHOW_STEPS:
             self._apply_model()  # the panel goes dark, the buttons unlock
+        elif (self.pressed_at >= 0).any() and (t - self.pressed_at == FEEDBACK_STEPS).any():
+            self._paint_lamps()  # a feedback lamp goes dark
         depth = -self.data.qpos[self._button_qpos]
         if not self.down.any() and depth.max() <= PRESS_DEPTH:
             return  # nothing pressed, nothing released (the common case)
@@ -195,7 +221,9 @@ class SequencePress(Task):
             if color in self.order[: self.n_pressed]:
                 continue  # pressing a finished colour again is harmless
             if self.n_pressed < len(self.order) and color == self.order[self.n_pressed]:
+                self.pressed_at[self.n_pressed] = t
                 self.n_pressed += 1
+                self._paint_lamps()
             else:
                 self.fail(f"pressed the {color} button out of order")
         self.down = pressed_now
@@ -210,6 +238,7 @@ class SequencePress(Task):
             "offsets": self.offsets.copy(),
             "n_pressed": self.n_pressed,
             "down": self.down.copy(),
+            "pressed_at": self.pressed_at.copy(),
             "t": self.t,
         }
 
@@ -221,5 +250,6 @@ class SequencePress(Task):
         self.offsets = np.array(state["offsets"])
         self.n_pressed = int(state["n_pressed"])
         self.down = np.array(state["down"], dtype=bool)
+        self.pressed_at = np.array(state["pressed_at"], dtype=np.int64)
         self.t = int(state["t"])
         self._apply_model()
