@@ -23,6 +23,7 @@ from cogwam_rl.policy import load_model_config, load_policy
 from cogwam_rl.seeds import seed_for
 
 from .bc import PretrainConfig, train
+from .bc.config import OptimConfig
 from .bc.train import complete_checkpoints, dataset_folders
 from .eval import compare, compare_table, evaluate_policy, write_media
 
@@ -35,6 +36,7 @@ class QuickstartConfig:
     model: model preset (``configs/model``).
     steps: pretraining steps of each of the two models.
     batch_size: physical batch.
+    lr: peak learning rate of every parameter group (planner, queries, world/action model).
     demo_episodes: demonstrations per task.
     episodes: evaluation seeds per task (held out: the evaluation seed range).
     seed: first evaluation-seed index.
@@ -51,6 +53,7 @@ class QuickstartConfig:
     model: str = "small"
     steps: int = 1000
     batch_size: int = 32
+    lr: float = 1.0e-3
     demo_episodes: int = 100
     episodes: int = 20
     seed: int = 0
@@ -71,6 +74,7 @@ def _pretrain_config(cfg: QuickstartConfig, name: str, **model_overrides) -> Pre
         model=load_model_config(cfg.model, **model_overrides),
         steps=cfg.steps,
         batch_size=cfg.batch_size,
+        optim=replace(OptimConfig(), lr_planner=cfg.lr, lr_queries=cfg.lr, lr_world_action=cfg.lr),
         out=str(out),
         threads=cfg.threads,
         checkpoint_every=max(100, cfg.steps // 5),

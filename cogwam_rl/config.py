@@ -37,6 +37,7 @@ def compose(name: str, overrides: list[str], schema: type[T]) -> T:
     Raises:
         ConfigError: naming the offending override or key, and listing the valid keys.
     """
+    import yaml
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra.errors import HydraException
@@ -52,7 +53,10 @@ def compose(name: str, overrides: list[str], schema: type[T]) -> T:
             raise ConfigError(
                 f"override {item!r} is not key=value; valid keys: {', '.join(field_names(schema))}"
             )
-    overrides = [_force(item, schema, folder) for item in overrides]
+    groups = _default_groups(folder / f"{name}.yaml")
+    # A plain field named like a config folder (quickstart's ``model``) would read as a group choice.
+    direct = [i for i in overrides if (k := i.split("=", 1)[0]) not in groups and (folder / k).is_dir()]
+    overrides = [_force(item, schema, groups) for item in overrides if item not in direct]
     try:
         with initialize_config_dir(config_dir=str(folder), version_base="1.3", job_name=f"cogwam-rl-{name}"):
             cfg = hydra_compose(config_name=name, overrides=list(overrides))
@@ -62,6 +66,9 @@ def compose(name: str, overrides: list[str], schema: type[T]) -> T:
         if match:
             msg = f"unknown key {match.group(1)!r}"
         raise ConfigError(f"{name}: {msg}; valid keys: {', '.join(field_names(schema))}") from None
+    for item in direct:
+        key, value = item.split("=", 1)
+        OmegaConf.update(cfg, key, yaml.safe_load(value), force_add=True)
     try:
         merged = OmegaConf.merge(OmegaConf.structured(schema), cfg)
         return OmegaConf.to_object(merged)  # type: ignore[return-value]
@@ -90,12 +97,21 @@ def _schema_has(schema: type, dotted: str) -> bool:
     return True
 
 
-def _force(item: str, schema: type, folder: Path) -> str:
+def _default_groups(path: Path) -> set[str]:
+    """The config groups a YAML file's ``defaults`` list selects (``model``, ``experiment`` ...)."""
+    import yaml
+
+    defaults = (yaml.safe_load(path.read_text()) or {}).get("defaults", [])
+    return {k.lstrip("+") for entry in defaults if isinstance(entry, dict) for k in entry}
+
+
+def _force(item: str, schema: type, groups: set[str]) -> str:
     """``key=value`` -> ``++key=value`` for a schema field the YAML file leaves out (e.g.
     ``model.semantic=false`` when ``configs/model/small.yaml`` only lists sizes), so that every schema
-    field can be overridden. Config-group choices (``model=tiny``) and prefixed overrides stay as they are."""
+    field can be overridden. Choices of the config's own groups (``pretrain``'s ``model=tiny``) and
+    prefixed overrides stay as they are; where ``model`` is a plain field (``quickstart``) it is set."""
     key = item.split("=", 1)[0]
-    if key[:1] in "+~" or (("." not in key) and (folder / key).is_dir()):
+    if key[:1] in "+~" or key in groups:
         return item
     return f"++{item}" if _schema_has(schema, key) else item
 

@@ -5,6 +5,7 @@ tasks: [sequence_press]
 model: small
 steps: 1000            # per model; scale up with steps=..., tasks=[...], model=...
 batch_size: 32
+lr: 1.0e-3             # peak learning rate of every group (pretrain's default: 5e-4)
 demo_episodes: 100
 episodes: 20           # held-out evaluation seeds per task
 seed: 0

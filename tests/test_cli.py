@@ -29,6 +29,17 @@ def test_compose_errors_name_the_problem(override, message):
     assert "valid keys: tasks, variant, size" in str(err.value)
 
 
+def test_compose_group_choice_and_plain_field_of_the_same_name():
+    """``model=tiny`` picks the config group in ``pretrain`` and sets the plain string in ``quickstart``."""
+    from cogwam_rl.algos.bc.config import PretrainConfig
+    from cogwam_rl.algos.quickstart import QuickstartConfig
+
+    pre = compose("pretrain", ["model=tiny", "model.semantic=false"], PretrainConfig)
+    assert pre.model.name == "tiny" and pre.model.d_model == 64 and pre.model.semantic is False
+    quick = compose("quickstart", ["model=tiny", "steps=7", "lr=2e-4"], QuickstartConfig)
+    assert (quick.model, quick.steps, quick.lr) == ("tiny", 7, 2e-4)
+
+
 def test_envs_command_lists_checklists(capsys):
     assert main(["envs"]) == 0
     out = capsys.readouterr().out
