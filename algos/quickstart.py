@@ -50,9 +50,9 @@ class QuickstartConfig:
 
     out: str = "runs/quickstart"
     tasks: list[str] = field(default_factory=lambda: ["sequence_press"])
-    model: str = "small"
-    steps: int = 1000
-    batch_size: int = 32
+    model: str = "tiny"
+    steps: int = 3000
+    batch_size: int = 64
     lr: float = 1.0e-3
     demo_episodes: int = 100
     episodes: int = 20
