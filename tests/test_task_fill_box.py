@@ -18,6 +18,7 @@ from cogwam_rl.envs.experts.fill_box import FillBoxExpert
 from cogwam_rl.envs.tasks.fill_box import (
     BOX_INNER,
     ITEM_HALF,
+    MAX_ITEMS,
     MAX_TARGET,
     STAGE_TEXT,
     FillBox,
@@ -60,7 +61,7 @@ def test_texts_slots_and_stages(variant):
     word = re.compile(r"^[a-z]+(:)?$")
     for text in texts:
         assert all(word.match(w) for w in text.split()), text
-    counts = set()
+    counts, orders = set(), set()
     for seed in range(40):
         _, info = env.reset(seed=seed)
         task = env.task
@@ -73,14 +74,21 @@ def test_texts_slots_and_stages(variant):
         assert (xs < 0).any() and (xs > 0).any()  # items on both sides
         assert not task.inside().any()
         counts.add(task.n_target)
-        # the slot block shows every item, all of one type and colour
+        # the slot block shows every item, all of one type and colour; unused items look like items in
+        # the box (mask 1, nothing else), so the slots do not count the items
         slots = layout.split_state(env._state_vector())
-        n = task.n_items
-        assert (slots["slot_type"][1 : 1 + n, ITEM_TYPE] == 1).all()
-        assert (slots["slot_color"][1 : 1 + n] == slots["slot_color"][1]).all()
+        rows = [task.item_slot(i) for i in range(task.n_items)]
+        assert (slots["slot_type"][rows, ITEM_TYPE] == 1).all()
+        assert (slots["slot_color"][rows] == slots["slot_color"][rows[0]]).all()
+        items = slice(1, 1 + MAX_ITEMS)
+        assert slots["slot_mask"][items].all() and slots["slot_visible"][items].sum() == task.n_items
+        unused = [task.item_slot(i) for i in range(task.n_items, MAX_ITEMS)]
+        assert not slots["slot_visible"][unused].any() and not slots["slot_type"][unused].any()
+        orders.add(tuple(task.slot_order))
         if variant == "rand":
             assert task.distractor_color not in (None, task.color)
     assert counts == {2, 3, 4}
+    assert len(orders) > 30  # the slot order changes per episode
 
 
 def test_plan_alternates_arms():
@@ -103,14 +111,18 @@ def test_items_inside_the_box_are_hidden_in_state_and_images():
     task = env.task
     zero = np.zeros(12, np.float32)
     obs, *_ = env.step(zero)
-    assert layout.split_state(obs["state"])["slot_visible"][1].item() == 1.0
+    row0, row1 = task.item_slot(0), task.item_slot(1)
+    assert layout.split_state(obs["state"])["slot_visible"][row0].item() == 1.0
     _teleport_into_box(env, 0, (0.0, BOX_INNER[1] - 0.03))  # back of the box: in the head camera's view
     obs, *_ = env.step(zero)
     assert task.hidden[0] and not task.hidden[1 : task.n_items].any()
     slots = layout.split_state(obs["state"])
-    assert slots["slot_mask"][1] == 1.0 and slots["slot_visible"][1] == 0.0
-    assert not slots["slot_pos"][1].any() and not slots["slot_type"][1].any()
-    assert slots["slot_visible"][2] == 1.0
+    assert slots["slot_mask"][row0] == 1.0 and slots["slot_visible"][row0] == 0.0
+    assert not slots["slot_pos"][row0].any() and not slots["slot_type"][row0].any()
+    assert slots["slot_visible"][row1] == 1.0
+    assert task.n_items < MAX_ITEMS
+    unused = task.item_slot(MAX_ITEMS - 1)  # not an item of this episode: looks the same as item 0 now
+    assert all((v[row0] == v[unused]).all() for k, v in slots.items() if k.startswith("slot_"))
     assert env.model.geom_rgba[task.item_geoms[0], 3] == 0.0
     hidden_img = env.render_cameras()["head"].astype(int)
     env.model.geom_rgba[task.item_geoms[0], 3] = 1.0  # what the camera would show without hiding
@@ -120,7 +132,7 @@ def test_items_inside_the_box_are_hidden_in_state_and_images():
     task.set_free_pose("item0", (-0.3, -0.2, ITEM_HALF + 1e-4))
     obs, *_ = env.step(zero)
     assert not task.hidden[0] and env.model.geom_rgba[task.item_geoms[0], 3] == 1.0
-    assert layout.split_state(obs["state"])["slot_visible"][1] == 1.0
+    assert layout.split_state(obs["state"])["slot_visible"][row0] == 1.0
 
 
 def test_too_many_items_fail_and_a_fallen_item_fails():

@@ -3,9 +3,13 @@
 N (2 to 4) is stated in the instruction; 1 to 3 spare items of the same look stay on the table, so the
 items still in view do not reveal how many are already in the box. Items inside the box are hidden
 from every observation: their slots report zeros with visibility 0, and their geoms are transparent
-(alpha 0) in every camera while inside. The checklist repeats the same sentence per item ("left arm:
-put an item into the box"), with the arm the expert's plan uses (alternating where both sides still
-have items): a memory must count completions of identical events. Putting more than N items in, or
+(alpha 0) in every camera while inside. The slot block always holds ``MAX_ITEMS`` item slots in an
+order drawn per episode, and items the episode does not use look exactly like items in the box, so
+neither the number of hidden slots nor their places tell how many items went in (task v1 listed only
+the episode's items, in a fixed order: the hidden slots counted the items in the box). The checklist
+repeats the same sentence per item ("left arm: put an item into the box"), with the arm the expert's
+plan uses (alternating where both sides still have items): a memory must count completions of
+identical events. Putting more than N items in, or
 an item falling off the table, fails the episode.
 
 The box is a static body of four wall geoms (no lid) standing on the table; items rest on the table
@@ -93,6 +97,7 @@ def rect_distance(p: np.ndarray, half: tuple[float, float]) -> float:
 class FillBox(Task):
     name = "fill_box"
     variants = ("std", "rand")
+    version = 2  # v2: MAX_ITEMS item slots in a per-episode order (the slot count no longer shows progress)
     max_steps = STEPS_PER_ITEM * MAX_TARGET + 50
     description = "put N of several identical items into an opaque box, one by one (hidden progress)"
 
@@ -146,6 +151,7 @@ class FillBox(Task):
         self.box_xy = np.array(BOX_POS)
         self.arm_plan = ["left"] * self.n_target
         self.hidden = np.zeros(MAX_ITEMS, dtype=bool)
+        self.slot_order = np.arange(MAX_ITEMS)  # item body shown in each item slot
 
     # -- episode -----------------------------------------------------------------------------------
     def reset(self, rng: np.random.Generator) -> None:
@@ -175,6 +181,7 @@ class FillBox(Task):
             self.set_free_pose("distractor", (0.8, PARK[0], PARK[1]))
         self.arm_plan = plan_arms(self.n_target, n_left, self.n_items - n_left)
         self.instruction = INSTRUCTIONS[int(rng.integers(len(INSTRUCTIONS)))].format(n=NUMBERS[self.n_target])
+        self.slot_order = rng.permutation(MAX_ITEMS)  # drawn last: the layout of a seed is as in v1
         self._apply_model()
 
     def _ok(self, p: np.ndarray, taken: list[np.ndarray]) -> bool:
@@ -273,15 +280,20 @@ class FillBox(Task):
 
     def slots(self) -> list[Slot]:
         slots = [Slot("box", "box", None, body="box")]
-        slots += [Slot(f"item{i}", "item", self.color, body=f"item{i}") for i in range(self.n_items)]
+        slots += [Slot(f"item{i}", "item", self.color, body=f"item{i}") for i in self.slot_order]
         if self.distractor_color is not None:
             slots.append(Slot("distractor", "block", self.distractor_color, body="distractor"))
         return slots
 
     def visible(self) -> np.ndarray:
         vis = np.ones(len(self.slots()), dtype=bool)
-        vis[1 : 1 + self.n_items] = ~self.hidden[: self.n_items]
+        order = self.slot_order
+        vis[1 : 1 + MAX_ITEMS] = (order < self.n_items) & ~self.hidden[order]
         return vis
+
+    def item_slot(self, i: int) -> int:
+        """Row of item ``i`` in the slot block."""
+        return 1 + int(np.flatnonzero(self.slot_order == i)[0])
 
     def after_step(self, t: int) -> None:
         self._update_hidden()
@@ -300,6 +312,7 @@ class FillBox(Task):
             "distractor_color": self.distractor_color,
             "box_xy": self.box_xy.copy(),
             "arm_plan": list(self.arm_plan),
+            "slot_order": self.slot_order.copy(),
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
@@ -310,4 +323,5 @@ class FillBox(Task):
         self.distractor_color = state["distractor_color"]
         self.box_xy = np.array(state["box_xy"])
         self.arm_plan = list(state["arm_plan"])
+        self.slot_order = np.array(state["slot_order"])
         self._apply_model()
