@@ -1,0 +1,20 @@
+# @package _global_
+# Results run: multi-task pretraining of `tiny` on all five tasks (v2 tasks; state observations, std, 100 DART).
+# cogwam-rl pretrain experiment=suite_tiny threads=1   (results/suite_tiny/commands.sh)
+# tiny at lr 1e-3 and batch 64: the recipe of the quickstart, which is what 2 CPU cores can train in an hour.
+defaults:
+  - override /model: tiny
+name: suite_tiny
+tasks: []
+variants: [std]
+demo_episodes: 100
+steps: 6000
+batch_size: 64
+optim:
+  lr_planner: 1.0e-3
+  lr_queries: 1.0e-3
+  lr_world_action: 1.0e-3
+val:
+  every: 2000
+checkpoint_every: 1000
+
