@@ -18,4 +18,4 @@ R=results/suite_small/eval
 cogwam-rl compare evals=[$R/sync,$R/event,$R/oracle] names=[sync,event,oracle] baseline=sync out=results/suite_small/gates.md
 cogwam-rl compare evals=[$R/no_state,$R/event] names=[no_state,cogwam_event] baseline=no_state out=results/suite_small/semantic.md
 cogwam-rl compare evals=[$R/action_only,$R/no_state,$R/event] names=[action_mot,world_action_no_state,cogwam] \
-  baseline=action_only out=results/suite_small/decomposition.md
+  baseline=action_mot out=results/suite_small/decomposition.md

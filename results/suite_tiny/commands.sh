@@ -19,5 +19,5 @@ cogwam-rl --no-progress evaluate checkpoint=runs/suite_tiny_action_only gate=syn
 cogwam-rl compare evals=[$R/sync,$R/event,$R/oracle] names=[sync,event,oracle] baseline=sync out=results/suite_tiny/gates.md
 cogwam-rl compare evals=[$R/no_state,$R/event] names=[no_state,cogwam_event] baseline=no_state out=results/suite_tiny/semantic.md
 cogwam-rl compare evals=[$R/action_only,$R/no_state,$R/event] names=[action_mot,world_action_no_state,cogwam] \
-  baseline=action_only out=results/suite_tiny/decomposition.md
+  baseline=action_mot out=results/suite_tiny/decomposition.md
 # checkpoints copied: runs/<run>/{checkpoint,config.yaml,summary.json,plots/training.png} -> results/<run>/
