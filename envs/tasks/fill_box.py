@@ -9,8 +9,7 @@ neither the number of hidden slots nor their places tell how many items went in 
 the episode's items, in a fixed order: the hidden slots counted the items in the box). The checklist
 repeats the same sentence per item ("left arm: put an item into the box"), with the arm the expert's
 plan uses (alternating where both sides still have items): a memory must count completions of
-identical events. Putting more than N items in, or
-an item falling off the table, fails the episode.
+identical events. Putting more than N items in, or an item falling off the table, fails the episode.
 
 The box is a static body of four wall geoms (no lid) standing on the table; items rest on the table
 inside it. Items start on both sides of the table: the left arm takes items with ``x < 0``, the right
@@ -286,7 +285,7 @@ class FillBox(Task):
         return slots
 
     def visible(self) -> np.ndarray:
-        vis = np.ones(len(self.slots()), dtype=bool)
+        vis = np.ones(1 + MAX_ITEMS + (self.distractor_color is not None), dtype=bool)  # = len(slots())
         order = self.slot_order
         vis[1 : 1 + MAX_ITEMS] = (order < self.n_items) & ~self.hidden[order]
         return vis
