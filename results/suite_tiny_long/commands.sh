@@ -27,6 +27,6 @@ cogwam-rl compare evals=[$R/action_only,$R/no_state,$R/event] names=[action_mot,
   baseline=action_mot out=results/suite_tiny_long/decomposition.md
 cogwam-rl compare evals=[$R/no_state,$R/event] names=[no_state,cogwam_event] baseline=no_state metric=ssr \
   out=results/suite_tiny_long/semantic_ssr.md
-cogwam-rl compare evals=[$R/oracle,$R/event,$R/event_0.9,$R/oracle_state] \
-  names=[oracle,event,event_0.9,oracle_state] baseline=oracle out=results/suite_tiny_long/gates_extra.md
+cogwam-rl compare evals=[$R/sync,$R/event,$R/event_0.9,$R/oracle,$R/oracle_state] \
+  names=[sync,event,event:0.9,oracle,oracle_state] baseline=sync out=results/suite_tiny_long/gates_extra.md
 # checkpoints copied: runs/<run>/{checkpoint,config.yaml,summary.json,plots/training.png} -> results/<run>/
