@@ -18,6 +18,7 @@ from cogwam_rl.algos.eval import (
     evaluate_policy,
     format_table,
     group_metrics,
+    needless_updates,
     paired_difference,
     run_episodes,
     summarize,
@@ -99,16 +100,34 @@ def test_transition_delay_on_a_synthetic_tick_list():
     assert m["transitions"] == 3 and m["missed_transitions"] == 0
 
 
+def test_needless_updates_on_a_synthetic_tick_list():
+    # 0: forced first; 20: first at/after the boundary at 10; 30 and 60: nobody asked; 80: first after 70
+    assert needless_updates([10, 70], [0, 20, 30, 60, 80]) == 2
+    assert needless_updates([10, 15], [0, 20]) == 0  # two boundaries in one interval need one UPDATE
+    assert needless_updates([], [0]) == 0 and needless_updates([50], [0, 10]) == 1  # 10 comes before it
+    records = [
+        _record(0, success=True, boundaries=[10], updates=[0, 10]),
+        _record(1, boundaries=[10], updates=[0, 10, 20, 30, 40]),
+        _record(2, boundaries=[10], updates=[0, 10, 20], unstable=True),
+    ]
+    m = group_metrics(records)
+    assert m["needless_per_episode"] == pytest.approx(4 / 3)
+    assert m["needless_success_per_episode"] == 0.0 and m["needless_failed_per_episode"] == 3.0
+    table = format_table({"gate": "event", "metrics": {"groups": {"t/std": m}, "overall": m}})
+    assert "needless UPDATEs / ep (no transition asked for them): 1.33 (success 0.00, failed 3.00" in table
+
+
 def test_oracle_timing_has_zero_delay_by_construction():
     boundaries = [10, 50, 120]
     m = group_metrics([_record(0, boundaries=boundaries, updates=[0, *boundaries])])
-    assert m["delay_steps"] == 0.0 and m["delay_ms"] == 0.0
+    assert m["delay_steps"] == 0.0 and m["delay_ms"] == 0.0 and m["needless_per_episode"] == 0.0
 
 
 def test_model_without_semantic_state_reports_na():
     rec = _record(0, semantic=False, calls=0, regen=0, tokens=0, updates=[], boundaries=[10])
     m = group_metrics([rec])
     assert m["sem_acc"] is None and m["delay_steps"] is None and m["regen_per_episode"] is None
+    assert m["needless_per_episode"] is None and m["needless_failed_per_episode"] is None
     table = format_table({"gate": "event", "metrics": {"groups": {"t/std": m}, "overall": m}})
     assert table.count("n/a") >= 4
 

@@ -4,7 +4,14 @@ latency, transition delay, semantic accuracy), paired bootstrap comparisons, tab
 
 from .cache import EpisodeCache, policy_fingerprint
 from .evaluation import EvalConfig, evaluate, evaluate_policy, write_media
-from .metrics import compare, group_metrics, paired_difference, summarize, transition_delays
+from .metrics import (
+    compare,
+    group_metrics,
+    needless_updates,
+    paired_difference,
+    summarize,
+    transition_delays,
+)
 from .report import compare_table, format_table, write_outputs
 from .rollout import run_episodes
 
@@ -17,6 +24,7 @@ __all__ = [
     "evaluate_policy",
     "format_table",
     "group_metrics",
+    "needless_updates",
     "paired_difference",
     "policy_fingerprint",
     "run_episodes",

@@ -13,6 +13,11 @@ metric                     definition
 ``calls_per_episode``      semantic-model calls per episode (one decision forward per replanning step, plus
                            one generation per regenerating UPDATE: the paper's "Total")
 ``regen_per_episode``      UPDATEs per episode (the paper's "Regen."), the forced first one included
+``needless_per_episode``   UPDATEs per episode that are neither the forced first one (tick 0) nor the first
+                           UPDATE at or after a true stage boundary (:func:`needless_updates`): the
+                           regenerations that no transition asked for; ``needless_success_per_episode`` and
+                           ``needless_failed_per_episode`` split them by the outcome of stable episodes
+                           (failed rollouts reach states the demonstrations never show)
 ``tokens_per_step``        tokens decoded per replanning step (0 on KEEP)
 ``decide_ms`` ...          mean wall time per replanning step of the decide / generate / act stages (ms;
                            ``latency_ms`` is their sum); with ``workers > 1`` one batched call serves several
@@ -48,6 +53,9 @@ CONTROL_MS = 1000.0 / CONTROL_HZ
 SEMANTIC_METRICS = (
     "calls_per_episode",
     "regen_per_episode",
+    "needless_per_episode",
+    "needless_success_per_episode",
+    "needless_failed_per_episode",
     "tokens_per_step",
     "parse_fail_per_episode",
     "delay_steps",
@@ -76,6 +84,26 @@ def transition_delays(boundaries: Sequence[int], updates: Sequence[int]) -> tupl
         else:
             delays.append(int(ups[i] - b))
     return delays, missed
+
+
+def needless_updates(boundaries: Sequence[int], updates: Sequence[int]) -> int:
+    """UPDATEs that no true transition asked for (see the module table).
+
+    An UPDATE is needed when it is the forced first one (tick 0) or the first UPDATE at or after some true
+    stage boundary (the one that the transition delay measures); two boundaries inside one replanning
+    interval need one UPDATE between them.
+
+    Args:
+        boundaries: replanning ticks (control steps) at which a stage change is first observable.
+        updates: ticks of the UPDATE decisions.
+    """
+    ups = sorted(set(updates))
+    needed = {0} & set(ups)
+    for b in boundaries:
+        i = bisect_left(ups, b)
+        if i < len(ups):
+            needed.add(ups[i])
+    return len(ups) - len(needed)
 
 
 def _mean(values: Iterable[float]) -> float | None:
@@ -115,6 +143,7 @@ def group_metrics(records: Sequence[dict]) -> dict:
         {
             "calls_per_episode": _mean(r["calls"] for r in records),
             "regen_per_episode": _mean(r["regen"] for r in records),
+            **_needless(records, stable),
             "tokens_per_step": _ratio(sum(r["tokens"] for r in records), steps),
             "parse_fail_per_episode": _mean(r["parse_fail"] for r in records),
             "delay_steps": _mean(delays),
@@ -127,6 +156,17 @@ def group_metrics(records: Sequence[dict]) -> dict:
         }
     )
     return out
+
+
+def _needless(records: Sequence[dict], stable: Sequence[dict]) -> dict:
+    def mean(rs):
+        return _mean(needless_updates(r["boundaries"], r["updates"]) for r in rs)
+
+    return {
+        "needless_per_episode": mean(records),
+        "needless_success_per_episode": mean(r for r in stable if r["success"]),
+        "needless_failed_per_episode": mean(r for r in stable if not r["success"]),
+    }
 
 
 def summarize(records: Sequence[dict]) -> dict:
