@@ -114,7 +114,10 @@ def test_needless_updates_on_a_synthetic_tick_list():
     assert m["needless_per_episode"] == pytest.approx(4 / 3)
     assert m["needless_success_per_episode"] == 0.0 and m["needless_failed_per_episode"] == 3.0
     table = format_table({"gate": "event", "metrics": {"groups": {"t/std": m}, "overall": m}})
-    assert "needless UPDATEs / ep (no transition asked for them): 1.33 (success 0.00, failed 3.00" in table
+    note = (
+        "needless UPDATEs / ep (no transition asked for them): 1.33 (successful episodes 0.00, failed 3.00)"
+    )
+    assert note in table
 
 
 def test_oracle_timing_has_zero_delay_by_construction():

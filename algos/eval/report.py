@@ -66,13 +66,10 @@ def format_table(result: dict) -> str:
             f"stage transitions without an UPDATE: {overall['missed_transitions']}/{overall['transitions']}"
         )
     if overall.get("needless_per_episode") is not None:
-        split = [
-            f"{outcome} {_f(overall.get(f'needless_{outcome}_per_episode'), '.2f')}"
-            for outcome in ("success", "failed")
-        ]
         notes.append(
             f"needless UPDATEs / ep (no transition asked for them): {overall['needless_per_episode']:.2f} "
-            f"({', '.join(split)} episodes)"
+            f"(successful episodes {_f(overall.get('needless_success_per_episode'), '.2f')}, "
+            f"failed {_f(overall.get('needless_failed_per_episode'), '.2f')})"
         )
     lines += ["", "; ".join(notes)]
     return "\n".join(lines)
