@@ -30,6 +30,17 @@ GENERATION_LEN = 96
 POOLS = ("update", "hard_keep", "random_keep")
 
 
+def canonical_shards(meta: dict) -> dict:
+    """``meta`` with its shards in name order (``<task>-<variant>-<NNNN>``), in place.
+
+    Parallel demo workers record their shards in the order they finish, so two runs of the same
+    ``cogwam-rl demos`` list the same shards in different orders; the frame order (and with it which frames
+    a seeded sampler draws) must not depend on that.
+    """
+    meta["shards"] = sorted(meta["shards"], key=lambda s: s["name"])
+    return meta
+
+
 def load_shards(path: Path, meta: dict) -> TensorDict:
     """Every shard of a dataset, concatenated in shard order (memory-mapped files read into memory)."""
     tds = [TensorDict.load_memmap(path / "shards" / s["name"]) for s in meta["shards"] if s["frames"] > 0]
@@ -150,7 +161,7 @@ class DemoDataset:
         meta_path = self.path / "metadata.json"
         if not meta_path.is_file():
             raise FileNotFoundError(f"no dataset at {self.path} (missing metadata.json)")
-        self.meta = json.loads(meta_path.read_text())
+        self.meta = canonical_shards(json.loads(meta_path.read_text()))
         if self.meta.get("layout_version") != LAYOUT_VERSION:
             raise ValueError(
                 f"{self.path}: layout {self.meta.get('layout_version')!r}, expected {LAYOUT_VERSION!r}"

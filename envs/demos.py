@@ -30,7 +30,7 @@ from tqdm import tqdm
 
 from cogwam_rl import keys
 from cogwam_rl.atomic import write_json_atomic
-from cogwam_rl.dataset import LAYOUT_VERSION, compute_stats
+from cogwam_rl.dataset import LAYOUT_VERSION, canonical_shards, compute_stats
 from cogwam_rl.labels import memory_text
 from cogwam_rl.seeds import seed_for
 from cogwam_rl.tokenizer import Tokenizer
@@ -269,6 +269,7 @@ def make_demos(cfg: DemosConfig, progress: bool = True) -> dict:
             write_json_atomic(meta_path, meta)
             bar.update(len(episodes))
     bar.close()
+    canonical_shards(meta)  # the order of the names, not the order in which the workers finished
     meta["stats"], meta["summary"] = compute_stats(out, meta, cfg.replan_interval)
     meta["complete"] = True
     write_json_atomic(meta_path, meta)

@@ -86,6 +86,22 @@ def test_update_share_guard(dataset_dir):
     DemoDataset(dataset_dir, update_share_band=(0.0, 0.01), allow_update_share=True)
 
 
+def test_frame_order_does_not_depend_on_the_order_workers_finished(dataset_dir, tmp_path):
+    meta = json.loads((dataset_dir / "metadata.json").read_text())
+    names = [s["name"] for s in meta["shards"]]
+    assert names == sorted(names)  # written in name order
+    out = tmp_path / "reordered"
+    shutil.copytree(dataset_dir, out)
+    meta["shards"] = meta["shards"][::-1]  # as parallel workers may record them
+    (out / "metadata.json").write_text(json.dumps(meta))
+    a, b = DemoDataset(dataset_dir, "train"), DemoDataset(out, "train")
+    assert torch.equal(a.td["episode"], b.td["episode"]) and torch.equal(a.td["action"], b.td["action"])
+    torch.manual_seed(0)
+    first = a.physical_batch(8)
+    torch.manual_seed(0)
+    assert torch.equal(first[keys.ACTION], b.physical_batch(8)[keys.ACTION])
+
+
 def test_resume_after_interruption(dataset_dir, tmp_path):
     out = tmp_path / "resume"
     shutil.copytree(dataset_dir, out)
