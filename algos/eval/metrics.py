@@ -68,6 +68,16 @@ def group_key(record: dict) -> str:
     return f"{record['task']}/{record['variant']}"
 
 
+def _answering_updates(boundaries: Sequence[int], ups: Sequence[int]) -> list[int | None]:
+    """For each boundary, the tick of the first UPDATE at or after it (``None``: none before the end);
+    ``ups`` sorted."""
+    out: list[int | None] = []
+    for b in boundaries:
+        i = bisect_left(ups, b)
+        out.append(None if i == len(ups) else int(ups[i]))
+    return out
+
+
 def transition_delays(boundaries: Sequence[int], updates: Sequence[int]) -> tuple[list[int], int]:
     """Delay of each true stage boundary (see the module table): ``(delays in control steps, missed)``.
 
@@ -75,15 +85,9 @@ def transition_delays(boundaries: Sequence[int], updates: Sequence[int]) -> tupl
         boundaries: replanning ticks (control steps) at which a stage change is first observable.
         updates: ticks of the UPDATE decisions.
     """
-    ups = sorted(updates)
-    delays, missed = [], 0
-    for b in boundaries:
-        i = bisect_left(ups, b)
-        if i == len(ups):
-            missed += 1
-        else:
-            delays.append(int(ups[i] - b))
-    return delays, missed
+    answers = _answering_updates(boundaries, sorted(updates))
+    delays = [u - b for b, u in zip(boundaries, answers, strict=True) if u is not None]
+    return delays, answers.count(None)
 
 
 def needless_updates(boundaries: Sequence[int], updates: Sequence[int]) -> int:
@@ -98,11 +102,8 @@ def needless_updates(boundaries: Sequence[int], updates: Sequence[int]) -> int:
         updates: ticks of the UPDATE decisions.
     """
     ups = sorted(set(updates))
-    needed = {0} & set(ups)
-    for b in boundaries:
-        i = bisect_left(ups, b)
-        if i < len(ups):
-            needed.add(ups[i])
+    needed = ({0} & set(ups)) | set(_answering_updates(boundaries, ups))
+    needed.discard(None)
     return len(ups) - len(needed)
 
 
