@@ -17,13 +17,13 @@ Position indices count only the real tokens of a row, so a row's outputs do not 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import torch
 from torch import Tensor, nn
 from torch.nn import functional as F
 
+from .attention import masked_attention
 from .model_config import ModelConfig
 
 KEEP, UPDATE = 0, 1
@@ -103,13 +103,11 @@ class Block(nn.Module):
         q, k, v = qkv.permute(2, 0, 3, 1, 4)
         if past_k is not None:
             k, v = torch.cat([past_k, k], dim=2), torch.cat([past_v, v], dim=2)
-        scores = (q @ k.transpose(-1, -2)) / math.sqrt(self.head_dim)  # [B, heads, L, T]
-        # Masked keys get exactly zero weight (-inf before the softmax); a query with no allowed key at all (a
-        # padding query) gets a zero output instead of NaN.
-        any_key = mask.any(-1, keepdim=True)
-        scores = scores.masked_fill(~(mask | ~any_key).unsqueeze(1), float("-inf"))
-        attn = self.dropout(torch.softmax(scores, dim=-1) * any_key.unsqueeze(1))
-        x = x + self.dropout(self.proj((attn @ v).transpose(1, 2).reshape(b, n, d)))
+        # Masked keys get exactly zero weight; a query with no allowed key at all (a padding query) gets
+        # a zero output instead of NaN.
+        p = self.dropout.p if self.training else 0.0
+        att = masked_attention(q, k, v, mask.unsqueeze(1), dropout_p=p)  # [B, heads, L, head_dim]
+        x = x + self.dropout(self.proj(att.transpose(1, 2).reshape(b, n, d)))
         return x + self.dropout(self.mlp(self.ln2(x))), k, v
 
 

@@ -25,6 +25,7 @@ import math
 import torch
 from torch import Tensor, nn
 
+from .attention import masked_attention
 from .flow_matching import sinusoidal_embedding, timestep_embedding
 from .model_config import ModelConfig
 
@@ -112,25 +113,6 @@ class _Stream(nn.Module):
     def readout(self, rows: Tensor, n_tokens: int) -> Tensor:
         """Velocity ``[B, Nt, out_dim]`` from the last ``n_tokens`` (noisy-token) rows of ``rows``."""
         return self.head(self.final_norm(rows[:, rows.shape[1] - n_tokens :]))
-
-
-def _masked_attention(q: Tensor, k: Tensor, v: Tensor, allowed: Tensor) -> Tensor:
-    """Softmax attention in which disallowed keys get exactly zero weight.
-
-    Args:
-        q: ``[B, heads, Nq, hd]``; k, v: ``[B, heads, Nk, hd]``.
-        allowed: bool ``[B, 1, Nq, Nk]``, True = the query row may attend to the key.
-
-    Returns:
-        ``[B, heads, Nq, hd]``; rows with no allowed key give zeros (no NaN).
-    """
-    scores = (q @ k.transpose(-2, -1)) * (1.0 / math.sqrt(q.shape[-1]))
-    scores = scores.masked_fill(~allowed, float("-inf"))
-    # A row with no allowed key (e.g. an all-padded context) would be softmax(-inf...) = NaN.
-    has_key = allowed.any(dim=-1, keepdim=True)
-    scores = torch.where(has_key, scores, torch.zeros_like(scores))
-    probs = scores.softmax(dim=-1).masked_fill(~allowed, 0.0)
-    return probs @ v
 
 
 class WorldActionMoT(nn.Module):
@@ -253,7 +235,7 @@ class WorldActionMoT(nn.Module):
                     q_groups.append(g)
             # Only the context's last layer lacks queries, and context is first in the sequence.
             q_start = group.shape[0] - sum(q.shape[2] for q in qs)
-            out = _masked_attention(
+            out = masked_attention(
                 torch.cat(qs, dim=2), torch.cat(ks, dim=2), torch.cat(vs, dim=2), allowed[:, :, q_start:]
             )
             start = 0

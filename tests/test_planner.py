@@ -7,6 +7,7 @@ import math
 import pytest
 import torch
 
+from cogwam_rl.attention import use_attention
 from cogwam_rl.model_config import ModelConfig
 from cogwam_rl.planner import KEEP, UPDATE, DecisionHead, Planner, PlannerCache, generation_loss
 from cogwam_rl.tokenizer import Tokenizer
@@ -151,6 +152,19 @@ def test_queries_match_full_forward(tok, batch):
     ref = planner.ln_f(h[:, -9:])
     torch.testing.assert_close(h_w, ref[:, :4], atol=1e-5, rtol=1e-5)
     torch.testing.assert_close(h_a, ref[:, 4:], atol=1e-5, rtol=1e-5)
+
+
+@torch.no_grad()
+def test_attention_implementations_agree(tok, batch):
+    planner = _make(tok, sharp=True)
+    out = {}
+    for impl in ("sdpa", "explicit"):
+        with use_attention(impl):
+            cache = _semantic_cache(planner, batch)
+            out[impl] = (*planner.decide(cache), *planner.queries(cache), planner.generate(cache)[0])
+    for a, b in zip(out["sdpa"][:-1], out["explicit"][:-1], strict=True):
+        torch.testing.assert_close(a, b, atol=1e-5, rtol=1e-5)
+    assert torch.equal(out["sdpa"][-1], out["explicit"][-1])  # the same greedy tokens
 
 
 @torch.no_grad()
