@@ -57,6 +57,15 @@ def _bench_policy(overrides: list[str], _: bool) -> None:
         print(f"\nwritten: {cfg.out}")
 
 
+def _bench_train(overrides: list[str], progress: bool) -> None:
+    from cogwam_rl.algos.bench_train import BenchTrainConfig, bench_train, format_table
+
+    cfg = compose("bench_train", overrides, BenchTrainConfig)
+    print(format_table(bench_train(cfg, progress=progress)))
+    if cfg.out:
+        print(f"\nwritten: {cfg.out}")
+
+
 def _teacher(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.algos.teacher import TeacherConfig, train_teacher
 
@@ -162,6 +171,9 @@ COMMANDS: dict[str, Command] = {
     "bench policy": Command(
         "bench_policy", "per-gate decide / generate / act cost of the policy", _bench_policy
     ),
+    "bench train": Command(
+        "bench_train", "pretraining-step throughput per attention implementation", _bench_train
+    ),
     "teacher": Command("teacher", "pretrain the frozen pixel teacher on rendered frames", _teacher),
     "experts": Command("experts", "expert success from reset and perturbed states; random policy", _experts),
     "demos": Command("demos", "scripted-expert demonstrations with semantic labels (TED layout)", _demos),
@@ -203,7 +215,9 @@ def build_parser() -> argparse.ArgumentParser:
         words = name.split()
         if len(words) == 2:
             if bench is None:
-                bench_parser = sub.add_parser(words[0], help="benchmarks (bench env, bench policy)")
+                bench_parser = sub.add_parser(
+                    words[0], help="benchmarks (bench env, bench policy, bench train)"
+                )
                 bench = bench_parser.add_subparsers(dest="target", metavar="TARGET")
             p = bench.add_parser(
                 words[1],
@@ -255,6 +269,7 @@ def main(argv: list[str] | None = None) -> int:
 def _schemas() -> dict[str, type]:
     from cogwam_rl.algos.bc import PretrainConfig
     from cogwam_rl.algos.bench_policy import BenchPolicyConfig
+    from cogwam_rl.algos.bench_train import BenchTrainConfig
     from cogwam_rl.algos.compare_gates import CompareGatesConfig
     from cogwam_rl.algos.eval import EvalConfig
     from cogwam_rl.algos.eval.compare_runs import CompareConfig
@@ -274,6 +289,7 @@ def _schemas() -> dict[str, type]:
         "quickstart": QuickstartConfig,
         "demos": DemosConfig,
         "bench_policy": BenchPolicyConfig,
+        "bench_train": BenchTrainConfig,
         "teacher": TeacherConfig,
         "pretrain": PretrainConfig,
         "compare": CompareConfig,

@@ -311,3 +311,23 @@ def test_pretrain_config_composes_model_group_presets_and_field_overrides():
     assert preset.model.semantic is False and preset.model.world is False
     with pytest.raises(ConfigError, match="model.semantc"):
         compose("pretrain", ["model.semantc=false"], PretrainConfig)
+
+
+# -- bench train ---------------------------------------------------------------------------------------
+def test_bench_train_measures_each_implementation_and_rho(folder, tmp_path):
+    from cogwam_rl.algos.bench_train import BenchTrainConfig, bench_train, format_table
+
+    out = tmp_path / "bench_train.json"
+    cfg = BenchTrainConfig(
+        data=[str(folder)], batch_size=8, blocks=2, steps_per_block=1, warmup=1, rhos=[0.0, 1.0], out=str(out)
+    )
+    result = bench_train(cfg, progress=False)
+    assert json.loads(out.read_text())["rho"].keys() == {"0.0", "1.0"}
+    for row in result["rho"].values():
+        assert row["explicit"]["speedup_vs_explicit"] == pytest.approx(1.0)
+        assert row["sdpa"]["steps_per_s"] > 0 and len(row["sdpa"]["block_ms"]) == 2
+    assert "sdpa speed-up" in format_table(result)
+    with pytest.raises(ValueError, match="impls"):
+        bench_train(replace(cfg, impls=["flash"]), progress=False)
+    with pytest.raises(ValueError, match="rhos"):
+        bench_train(replace(cfg, rhos=[1.5]), progress=False)

@@ -233,23 +233,9 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     t0, last_val = time.perf_counter(), {}
     model.train()
     for step in range(start, cfg.steps):
-        # batches: physical frames + boundary-aware semantic points
-        lr = set_lr(opt, cfg, step)
-        physical = train_ds.physical_batch(cfg.batch_size, spec, generator=g)
-        semantic = trim_padding(train_ds.semantic_batch(spec, generator=g))
-        # scheduled sampling: a share rho_k conditioned on the planner's own state
-        rho = rho_at(step / cfg.steps, cfg.rho) if model.cfg.semantic else 0.0
-        ss = condition_on_predictions(model, train_ds, physical, rho, g, cfg.ss_mode)
-        trim_padding(physical)
-        # update
-        loss, parts = total_loss(model, physical, semantic, cfg.objective, g)
-        opt.zero_grad(set_to_none=True)
-        loss.backward()
-        grad_norm = float(nn.utils.clip_grad_norm_(model.parameters(), cfg.optim.clip_norm))
-        opt.step()
-        done = step + 1
+        row = train_step(model, opt, train_ds, spec, cfg, step, g)
+        done = row["step"]
         # log, validate, checkpoint
-        row = {"step": done, **parts, "grad_norm": grad_norm, "lr": lr, "rho": rho, **ss}
         if val_ds is not None and cfg.val.every and (done % cfg.val.every == 0 or done == cfg.steps):
             last_val = {f"val/{k}": v for k, v in validate(model, val_ds, cfg.val, seed=cfg.seed).items()}
             row.update(last_val)
@@ -265,7 +251,7 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
             print(f"pretrain: step {done}/{cfg.steps} " + " ".join(f"{k}={v:.4g}" for k, v in shown.items()))
         if bar is not None:
             bar.update(1)
-            bar.set_postfix(loss=f"{parts['total']:.3f}", act=f"{parts['action']:.3f}", rho=f"{rho:.2f}")
+            bar.set_postfix(loss=f"{row['total']:.3f}", act=f"{row['action']:.3f}", rho=f"{row['rho']:.2f}")
     if bar is not None:
         bar.close()
     summary = {
@@ -282,6 +268,39 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     write_text_atomic(out / "summary.json", json.dumps(summary, indent=2))
     print(f"pretrain: wrote {out} (checkpoint: {out / 'checkpoint'})")
     return summary
+
+
+def train_step(
+    model: CogWAMModel,
+    opt: torch.optim.Optimizer,
+    data: DemoDataset,
+    spec: BatchSpec,
+    cfg: PretrainConfig,
+    step: int,
+    generator: torch.Generator,
+) -> dict[str, float]:
+    """One optimisation step, ``step`` (0-based) of ``cfg.steps``: the schedules' values, a physical and a
+    semantic batch, scheduled sampling, the joint loss and a clipped AdamW update.
+
+    Returns:
+        The step's log row: ``step`` (= ``step + 1``), the loss parts, ``grad_norm``, ``lr``, ``rho`` and the
+        scheduled-sampling statistics.
+    """
+    # batches: physical frames + boundary-aware semantic points
+    lr = set_lr(opt, cfg, step)
+    physical = data.physical_batch(cfg.batch_size, spec, generator=generator)
+    semantic = trim_padding(data.semantic_batch(spec, generator=generator))
+    # scheduled sampling: a share rho_k conditioned on the planner's own state
+    rho = rho_at(step / cfg.steps, cfg.rho) if model.cfg.semantic else 0.0
+    ss = condition_on_predictions(model, data, physical, rho, generator, cfg.ss_mode)
+    trim_padding(physical)
+    # update
+    loss, parts = total_loss(model, physical, semantic, cfg.objective, generator)
+    opt.zero_grad(set_to_none=True)
+    loss.backward()
+    grad_norm = float(nn.utils.clip_grad_norm_(model.parameters(), cfg.optim.clip_norm))
+    opt.step()
+    return {"step": step + 1, **parts, "grad_norm": grad_norm, "lr": lr, "rho": rho, **ss}
 
 
 def _check_config(cfg: PretrainConfig) -> None:
