@@ -77,7 +77,7 @@ log_every: 25
 checkpoint_every: 600
 keep_checkpoints: 2
 logger: csv
-out: runs/qs_tiny/cogwam
+out: runs/quickstart_sdpa/cogwam
 resume: false
 seed: 0
 threads: 0

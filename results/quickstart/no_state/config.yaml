@@ -77,7 +77,7 @@ log_every: 25
 checkpoint_every: 600
 keep_checkpoints: 2
 logger: csv
-out: runs/qs_tiny/no_state
+out: runs/quickstart_sdpa/no_state
 resume: false
 seed: 0
 threads: 0
