@@ -120,12 +120,22 @@ class CogWAMPolicy(TensorDictModuleBase):
         tokenizer: the vocabulary of the planner (``policy.tokenizer``).
         gate: a gate spec or :class:`~cogwam_rl.gates.Gate`.
         seed: seed of the action-noise generator (same seed and inputs, same actions).
+        noise_scale: scale of the Gaussian the flow-matching sampler starts from (1 = the trained
+            distribution; 0 = one deterministic chunk per input, the flow of the zero-noise point).
     """
 
     def __init__(
-        self, model: CogWAMModel, tokenizer: Tokenizer, gate: str | Gate = "event", seed: int = 0
+        self,
+        model: CogWAMModel,
+        tokenizer: Tokenizer,
+        gate: str | Gate = "event",
+        seed: int = 0,
+        noise_scale: float = 1.0,
     ) -> None:
         super().__init__()
+        if not noise_scale >= 0.0:
+            raise ValueError(f"noise_scale must be >= 0, got {noise_scale}")
+        self.noise_scale = float(noise_scale)
         self.model, self.tokenizer = model, tokenizer
         self.cfg, self.policy_spec = model.cfg, model.policy_spec
         self.set_gate(gate)
@@ -242,6 +252,7 @@ class CogWAMPolicy(TensorDictModuleBase):
         t2 = time.perf_counter()
         _, h_act = planner.queries(cache)
         noise = torch.randn(b, self.cfg.horizon, self.cfg.action_dim, generator=self.generator).to(dev)
+        noise = noise * self.noise_scale if self.noise_scale != 1.0 else noise
         z, z_mask = decision.z, decision.z_mask
 
         def velocity(x: torch.Tensor, tau: torch.Tensor) -> torch.Tensor:
@@ -386,13 +397,19 @@ def save_policy(policy: CogWAMPolicy, path, *, extra: dict | None = None):
 
 
 def load_policy(
-    path, gate: str | Gate | None = None, *, device: str | torch.device = "cpu", seed: int = 0
+    path,
+    gate: str | Gate | None = None,
+    *,
+    device: str | torch.device = "cpu",
+    seed: int = 0,
+    noise_scale: float = 1.0,
 ) -> CogWAMPolicy:
     """Rebuilds a policy from a checkpoint folder or run folder, without an env.
 
     Args:
         path: checkpoint folder, or a run folder holding ``checkpoint/``.
         gate: gate spec; default: the one saved with the checkpoint.
+        device / seed / noise_scale: see :class:`CogWAMPolicy`.
     """
     from .checkpoint import resolve
 
@@ -409,7 +426,7 @@ def load_policy(
             f"checkpoint {path} does not fit its model: missing {missing}, unexpected {unexpected}"
         )
     net.to(device).eval()
-    return CogWAMPolicy(net, tokenizer, gate=gate, seed=seed)
+    return CogWAMPolicy(net, tokenizer, gate=gate, seed=seed, noise_scale=noise_scale)
 
 
 def _resolve_gate_path(gate, folder):

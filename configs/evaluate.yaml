@@ -15,4 +15,5 @@ video_episodes: 1       # per task and variant: videos (with video=true) and tim
 video_size: 192
 timelines: true
 device: cpu
+noise_scale: 1.0      # flow-matching start noise (1 = as trained, 0 = deterministic chunks)
 threads: 1              # torch threads (0 = torch's default)

@@ -234,6 +234,16 @@ def test_evaluate_writes_records_outputs_and_reuses_the_cache(checkpoint, tmp_pa
     assert again["timing"]["episodes_cached"] == 2 and again["episodes"][:2] == result["episodes"]
 
 
+def test_noise_scale_is_recorded_and_keys_its_own_cache(checkpoint, tmp_path):
+    base = evaluate(_cfg(checkpoint, tmp_path, episodes=1), progress=False)
+    det = evaluate(_cfg(checkpoint, tmp_path, episodes=1, noise_scale=0.0), progress=False)
+    assert det["timing"]["episodes_run"] == 1  # not served from the noise_scale=1 records
+    assert det["episodes"][0]["seed"] == base["episodes"][0]["seed"]
+    assert "sampler noise x0" in (tmp_path / "out" / "metrics.md").read_text()
+    again = evaluate(_cfg(checkpoint, tmp_path, episodes=1, noise_scale=0.0), progress=False)
+    assert again["timing"]["episodes_cached"] == 1 and again["episodes"] == det["episodes"]
+
+
 def test_records_with_one_worker_depend_only_on_their_seed(checkpoint):
     policy = load_policy(checkpoint, gate="sync")
     both = {r["seed"]: (r, t) for r, t in run_episodes(policy, TASK, "std", SEEDS[:2], max_steps=SHORT)}
@@ -309,6 +319,7 @@ def test_cli_evaluate_prints_the_table(checkpoint, tmp_path, capsys):
         ("episodes=0", "episodes must be >= 1"),
         ("checkpoint=/nonexistent/run", "no checkpoint at /nonexistent/run"),
         ("variants=[hard]", "has no variant 'hard'"),
+        ("noise_scale=-1", "noise_scale must be >= 0"),
     ],
 )
 def test_cli_evaluate_bad_input_names_the_problem(checkpoint, tmp_path, capsys, override, message):

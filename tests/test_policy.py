@@ -141,6 +141,25 @@ def test_checkpoint_round_trip(env, tmp_path):
     assert not any(p.name.endswith((".pt", ".pkl")) for p in (tmp_path / "ckpt").iterdir())
 
 
+def test_noise_scale_zero_is_deterministic_and_scales_the_start_noise(env, tmp_path):
+    from cogwam_rl.algos.eval.cache import policy_fingerprint
+
+    policy = make_policy(env, "tiny", gate="never", seed=1)
+    save_policy(policy, tmp_path / "ckpt")
+    td = env.reset()
+    det = [load_policy(tmp_path / "ckpt", seed=s, noise_scale=0.0) for s in (1, 2)]
+    a0, a1 = (p(td.clone())[keys.ACTION] for p in det)
+    assert torch.equal(a0, a1)  # no noise: the seed no longer matters
+    sampled = [load_policy(tmp_path / "ckpt", seed=s) for s in (1, 2)]
+    assert not torch.equal(*(p(td.clone())[keys.ACTION] for p in sampled))
+    half = load_policy(tmp_path / "ckpt", seed=1, noise_scale=0.5)(td.clone())[keys.ACTION]
+    assert not torch.equal(half, a0) and not torch.equal(half, sampled[0](td.clone())[keys.ACTION])
+    assert policy_fingerprint(sampled[0]) == policy_fingerprint(policy)
+    assert policy_fingerprint(det[0]) != policy_fingerprint(policy)
+    with pytest.raises(ValueError, match="noise_scale must be >= 0"):
+        load_policy(tmp_path / "ckpt", noise_scale=-0.5)
+
+
 def test_tiny_is_under_a_million_parameters(env):
     counts = make_policy(env, "tiny").model.num_parameters()
     assert counts["trainable"] < 1_000_000 and counts["planner"] > 0 and counts["mot"] > 0

@@ -46,6 +46,8 @@ class EvalConfig:
     video_size: rendered frame side (pixels).
     timelines: write timeline PNGs for those episodes even without ``video``.
     device: where the policy runs.
+    noise_scale: scale of the flow-matching sampler's starting noise (1 = as trained; 0 = deterministic
+        chunks); part of the cache key when not 1.
     threads: torch threads during the run (0 = torch's default; on a shared 2-core machine more than one
         thread oversubscribes the cores and slows the policy many times over).
     """
@@ -66,6 +68,7 @@ class EvalConfig:
     video_size: int = 192
     timelines: bool = True
     device: str = "cpu"
+    noise_scale: float = 1.0
     threads: int = 1
 
 
@@ -245,6 +248,8 @@ def _check_config(cfg: EvalConfig) -> Path:
         raise ValueError(f"episodes must be >= 1, got {cfg.episodes}")
     if cfg.workers < 1:
         raise ValueError(f"workers must be >= 1, got {cfg.workers}")
+    if not cfg.noise_scale >= 0.0:
+        raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
     if cfg.max_steps < 0 or cfg.video_episodes < 0 or cfg.threads < 0:
         raise ValueError(
             f"max_steps, video_episodes and threads must be >= 0, got {cfg.max_steps}, {cfg.video_episodes}, "
@@ -272,9 +277,10 @@ def evaluate(cfg: EvalConfig, progress: bool = True) -> dict:
     meta = json.loads((folder / META).read_text())
     tasks = list(cfg.tasks) or list(meta.get("extra", {}).get("tasks") or []) or list_tasks()
     check_tasks(tasks, list(cfg.variants))
-    policy = load_policy(folder, gate=cfg.gate, device=cfg.device)
+    policy = load_policy(folder, gate=cfg.gate, device=cfg.device, noise_scale=cfg.noise_scale)
     seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
-    out = Path(cfg.out) if cfg.out else default_out(folder, policy.gate.spec)
+    tag = policy.gate.spec + (f"_noise{cfg.noise_scale:g}" if cfg.noise_scale != 1.0 else "")
+    out = Path(cfg.out) if cfg.out else default_out(folder, tag)
     threads = torch.get_num_threads()
     if cfg.threads:
         torch.set_num_threads(cfg.threads)

@@ -49,8 +49,10 @@ def format_table(result: dict) -> str:
     names = list(groups)
     what = result.get("checkpoint") or "in-memory policy"
     eps = result["metrics"]["overall"].get("episodes", 0)
+    noise = result.get("config", {}).get("noise_scale", 1.0)
+    sampler = f", sampler noise x{noise:g}" if noise != 1.0 else ""
     lines = [
-        f"{what}, gate {result['gate']}, {eps} episodes",
+        f"{what}, gate {result['gate']}{sampler}, {eps} episodes",
         "",
         COLUMNS.format(first="task"),
         "|---|---|---|---|---|---|---|---|---|",
