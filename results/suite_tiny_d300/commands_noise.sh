@@ -17,7 +17,7 @@ cogwam-rl --no-progress evaluate checkpoint=results/suite_tiny_d300_action_only/
 O=$C/eval  # noise_scale=1, from commands.sh
 cogwam-rl compare evals=[$O/event,$R/event,$O/oracle_state,$R/oracle_state] \
   names=[event,event_noise0,oracle_state,oracle_state_noise0] baseline=event out=$C/noise_sweep.md
-for m in no_state action_only sync oracle; do  # each model or gate against itself at noise_scale=1
+for m in no_state action_only sync oracle oracle_state; do  # each model or gate against itself at noise_scale=1
   cogwam-rl compare evals=[$O/$m,$R/$m] names=[$m,${m}_noise0] baseline=$m out=$C/noise_$m.md
 done
 cogwam-rl compare evals=[$R/sync,$R/event,$R/oracle,$R/oracle_state] names=[sync,event,oracle,oracle_state] \

@@ -21,7 +21,7 @@ O=$C/eval  # noise_scale=1, from commands.sh
 cogwam-rl compare evals=[$O/event,$C/eval_noise0.5/event,$R/event,$O/oracle_state,$C/eval_noise0.5/oracle_state,$R/oracle_state] \
   names=[event,event_noise0.5,event_noise0,oracle_state,oracle_state_noise0.5,oracle_state_noise0] baseline=event \
   out=$C/noise_sweep.md
-for m in no_state action_only sync oracle; do  # each model or gate against itself at noise_scale=1
+for m in no_state action_only sync oracle oracle_state; do  # each model or gate against itself at noise_scale=1
   cogwam-rl compare evals=[$O/$m,$R/$m] names=[$m,${m}_noise0] baseline=$m out=$C/noise_$m.md
 done
 cogwam-rl compare evals=[$R/sync,$R/event,$R/oracle,$R/oracle_state] names=[sync,event,oracle,oracle_state] \
