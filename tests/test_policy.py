@@ -141,7 +141,8 @@ def test_checkpoint_round_trip(env, tmp_path):
     assert not any(p.name.endswith((".pt", ".pkl")) for p in (tmp_path / "ckpt").iterdir())
 
 
-def test_noise_scale_zero_is_deterministic_and_scales_the_start_noise(env, tmp_path):
+def test_noise_scale_zero_is_deterministic_and_scales_the_start_noise(env, tmp_path, monkeypatch):
+    import cogwam_rl.policy as P
     from cogwam_rl.algos.eval.cache import policy_fingerprint
 
     policy = make_policy(env, "tiny", gate="never", seed=1)
@@ -152,8 +153,18 @@ def test_noise_scale_zero_is_deterministic_and_scales_the_start_noise(env, tmp_p
     assert torch.equal(a0, a1)  # no noise: the seed no longer matters
     sampled = [load_policy(tmp_path / "ckpt", seed=s) for s in (1, 2)]
     assert not torch.equal(*(p(td.clone())[keys.ACTION] for p in sampled))
-    half = load_policy(tmp_path / "ckpt", seed=1, noise_scale=0.5)(td.clone())[keys.ACTION]
-    assert not torch.equal(half, a0) and not torch.equal(half, sampled[0](td.clone())[keys.ACTION])
+    starts = []  # the sampler's starting points: scale x the same seeded draw
+
+    def recording(velocity, noise, **kw):
+        starts.append(noise.clone())
+        return real(velocity, noise, **kw)
+
+    real = P.euler_sample
+    monkeypatch.setattr(P, "euler_sample", recording)
+    for scale in (1.0, 0.5, 0.0):
+        load_policy(tmp_path / "ckpt", seed=1, noise_scale=scale)(td.clone())
+    torch.testing.assert_close(starts[1], 0.5 * starts[0])
+    assert (starts[2] == 0).all() and starts[0].abs().sum() > 0
     assert policy_fingerprint(sampled[0]) == policy_fingerprint(policy)
     assert policy_fingerprint(det[0]) != policy_fingerprint(policy)
     with pytest.raises(ValueError, match="noise_scale must be >= 0"):
