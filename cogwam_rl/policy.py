@@ -252,7 +252,7 @@ class CogWAMPolicy(TensorDictModuleBase):
         t2 = time.perf_counter()
         _, h_act = planner.queries(cache)
         noise = torch.randn(b, self.cfg.horizon, self.cfg.action_dim, generator=self.generator).to(dev)
-        noise = noise * self.noise_scale if self.noise_scale != 1.0 else noise
+        noise = noise * self.noise_scale  # x 1.0 is exact: the default path is unchanged bit for bit
         z, z_mask = decision.z, decision.z_mask
 
         def velocity(x: torch.Tensor, tau: torch.Tensor) -> torch.Tensor:

@@ -35,7 +35,7 @@ def policy_fingerprint(policy) -> str:
     sampler ``noise_scale`` other than 1."""
     h = hashlib.sha256()
     meta = {"model": asdict(policy.cfg), "spec": policy.policy_spec.to_dict(), "vocab": policy.tokenizer.hash}
-    if getattr(policy, "noise_scale", 1.0) != 1.0:  # the default leaves the keys of earlier runs as they were
+    if policy.noise_scale != 1.0:  # the default leaves the keys of earlier runs as they were
         meta["noise_scale"] = float(policy.noise_scale)
     h.update(json.dumps(meta, sort_keys=True, default=str).encode())
     for name, tensor in sorted(policy.model.state_dict().items()):
