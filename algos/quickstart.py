@@ -40,6 +40,9 @@ class QuickstartConfig:
     demo_episodes: demonstrations per task.
     episodes: evaluation seeds per task (held out: the evaluation seed range).
     seed: first evaluation-seed index.
+    train_seed: initialisation, batch and sampling seed of both pretraining runs (``pretrain``'s ``seed``).
+    noise_scale: start-noise scale of the flow-matching sampler in evaluation (1 = as trained, 0 =
+        deterministic chunks; ``evaluate``'s ``noise_scale``).
     gates: gates CogWAM is evaluated with; the first ``event`` one is compared with the baseline.
     workers: envs per batched policy call in evaluation.
     video: write one video (and timeline) of the first episode under ``event``.
@@ -57,6 +60,8 @@ class QuickstartConfig:
     demo_episodes: int = 100
     episodes: int = 20
     seed: int = 0
+    train_seed: int = 0
+    noise_scale: float = 1.0
     gates: list[str] = field(default_factory=lambda: ["sync", "event", "oracle"])
     workers: int = 10
     video: bool = True
@@ -78,6 +83,7 @@ def _pretrain_config(cfg: QuickstartConfig, name: str, **model_overrides) -> Pre
         out=str(out),
         threads=cfg.threads,
         checkpoint_every=max(100, cfg.steps // 5),
+        seed=cfg.train_seed,
     )
     return replace(base, resume=bool(complete_checkpoints(out)))
 
@@ -121,6 +127,8 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
     """Runs the main job; returns the content of ``<out>/metrics.json``."""
     if not cfg.gates:
         raise ValueError("gates must name at least one gate")
+    if not cfg.noise_scale >= 0.0:
+        raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     # 1. demonstrations (shared by both runs)
@@ -148,7 +156,7 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
     event = next((g for g in cfg.gates if g.startswith("event")), cfg.gates[0])
     common = dict(workers=cfg.workers, max_steps=cfg.max_steps, cache=cache, progress=progress)
     for gate in cfg.gates:
-        policy = load_policy(Path(configs["cogwam"].out), gate=gate)
+        policy = load_policy(Path(configs["cogwam"].out), gate=gate, noise_scale=cfg.noise_scale)
         results[f"cogwam {gate}"] = evaluate_policy(
             policy,
             cfg.tasks,
@@ -159,7 +167,7 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
             **common,
         )
     baseline = "no_state"
-    policy = load_policy(Path(configs["no_state"].out), gate="sync")  # the gate does not apply
+    policy = load_policy(Path(configs["no_state"].out), gate="sync", noise_scale=cfg.noise_scale)  # no gate
     results[baseline] = evaluate_policy(
         policy,
         cfg.tasks,
@@ -187,7 +195,9 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
     d = diff["overall"]
     text = [
         f"# Quickstart: {', '.join(cfg.tasks)}, `{cfg.model}`, {cfg.steps} steps, "
-        f"{cfg.episodes} held-out seeds",
+        f"{cfg.episodes} held-out seeds"
+        + (f", training seed {cfg.train_seed}" if cfg.train_seed else "")
+        + (f", sampler noise x{cfg.noise_scale:g}" if cfg.noise_scale != 1.0 else ""),
         "",
         table,
         "",

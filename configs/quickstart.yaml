@@ -8,7 +8,9 @@ batch_size: 64
 lr: 1.0e-3             # peak learning rate of every group (pretrain's default: 5e-4)
 demo_episodes: 100
 episodes: 20           # held-out evaluation seeds per task
-seed: 0
+seed: 0                # first held-out evaluation seed
+train_seed: 0          # initialisation / batch seed of both pretraining runs
+noise_scale: 1.0       # evaluation: flow-matching start noise (1 = as trained, 0 = deterministic chunks)
 gates: [sync, event, oracle]
 workers: 10
 video: true

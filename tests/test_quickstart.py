@@ -4,11 +4,24 @@ from __future__ import annotations
 
 import json
 
+import pytest
+import yaml
+
+import cogwam_rl.algos.quickstart as quickstart
 from cogwam_rl.algos.quickstart import QuickstartConfig, run
 
 
 def test_quickstart_runs_every_stage_and_reuses_its_work(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # demonstrations are generated under ./data
+    loaded = []  # the sampler noise of every policy the quickstart evaluates
+
+    def recording_load_policy(*args, **kwargs):
+        policy = real_load_policy(*args, **kwargs)
+        loaded.append(policy.noise_scale)
+        return policy
+
+    real_load_policy = quickstart.load_policy
+    monkeypatch.setattr(quickstart, "load_policy", recording_load_policy)
     cfg = QuickstartConfig(
         out=str(tmp_path / "qs"),
         model="tiny",
@@ -20,6 +33,8 @@ def test_quickstart_runs_every_stage_and_reuses_its_work(tmp_path, monkeypatch):
         max_steps=30,
         video=False,
         gates=["sync", "event"],
+        train_seed=3,
+        noise_scale=0.0,
     )
     summary = run(cfg, progress=False)
     out = tmp_path / "qs"
@@ -30,7 +45,16 @@ def test_quickstart_runs_every_stage_and_reuses_its_work(tmp_path, monkeypatch):
     assert any(p.endswith(".png") and "timelines" in p for p in summary["media"])
     md = (out / "compare.md").read_text()
     assert "no_state" in md and "baseline" in md
+    assert "training seed 3, sampler noise x0" in md.splitlines()[0]
+    assert loaded == [0.0, 0.0, 0.0]  # sync, event and the baseline, all at the asked noise
+    for name in ("cogwam", "no_state"):
+        assert yaml.safe_load((out / name / "config.yaml").read_text())["seed"] == 3
     meta = json.loads((out / "no_state" / "checkpoint" / "policy.json").read_text())
     assert meta["model"]["semantic"] is False
     again = run(cfg, progress=False)  # everything is reused: same numbers
     assert again["metrics"] == summary["metrics"]
+
+
+def test_quickstart_rejects_a_negative_noise_scale(tmp_path):
+    with pytest.raises(ValueError, match="noise_scale must be >= 0"):
+        run(QuickstartConfig(out=str(tmp_path / "qs"), noise_scale=-0.5), progress=False)
