@@ -41,8 +41,10 @@ class QuickstartConfig:
     episodes: evaluation seeds per task (held out: the evaluation seed range).
     seed: first evaluation-seed index.
     train_seed: initialisation, batch and sampling seed of both pretraining runs (``pretrain``'s ``seed``).
-    noise_scale: start-noise scale of the flow-matching sampler in evaluation (1 = as trained, 0 =
-        deterministic chunks; ``evaluate``'s ``noise_scale``).
+    noise_scale: start-noise scale of the flow-matching sampler in evaluation (``evaluate``'s
+        ``noise_scale``). The default 0 gives deterministic chunks; 1 is the trained distribution. Over five
+        training seeds (README) the margin over the baseline was never smaller at 0 than at 1 (mean +31
+        against +20 SR points), and it reached 20 points in 4 seeds against 2.
     gates: gates CogWAM is evaluated with; the first ``event`` one is compared with the baseline.
     workers: envs per batched policy call in evaluation.
     video: write one video (and timeline) of the first episode under ``event``.
@@ -61,7 +63,7 @@ class QuickstartConfig:
     episodes: int = 20
     seed: int = 0
     train_seed: int = 0
-    noise_scale: float = 1.0
+    noise_scale: float = 0.0
     gates: list[str] = field(default_factory=lambda: ["sync", "event", "oracle"])
     workers: int = 10
     video: bool = True

@@ -10,7 +10,7 @@ demo_episodes: 100
 episodes: 20           # held-out evaluation seeds per task
 seed: 0                # first held-out evaluation seed
 train_seed: 0          # initialisation / batch seed of both pretraining runs
-noise_scale: 1.0       # evaluation: flow-matching start noise (1 = as trained, 0 = deterministic chunks)
+noise_scale: 0.0       # evaluation start noise: 0 = deterministic chunks, 1 = as trained (README: Training seeds)
 gates: [sync, event, oracle]
 workers: 10
 video: true
