@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 import yaml
@@ -53,6 +54,8 @@ def test_quickstart_runs_every_stage_and_reuses_its_work(tmp_path, monkeypatch):
     assert meta["model"]["semantic"] is False
     again = run(cfg, progress=False)  # everything is reused: same numbers
     assert again["metrics"] == summary["metrics"]
+    with pytest.raises(ValueError, match=r"another recipe.*seed: checkpoint 3 vs now 4"):
+        run(replace(cfg, train_seed=4), progress=False)  # not the models of seed 3 under seed 4's name
 
 
 def test_quickstart_rejects_a_negative_noise_scale(tmp_path):

@@ -178,6 +178,17 @@ def complete_checkpoints(out: Path) -> list[Path]:
     return [p for p in root.glob("step_*") if (p / f"{TRAINER}.json").is_file()]
 
 
+def check_same_config(folder: Path, cfg: PretrainConfig) -> None:
+    """Checks that the complete checkpoint ``folder`` was made with ``cfg``'s fixed fields (model, data,
+    tasks, batch size, semantic counts, steps, seed, objective, rho schedule), the ones a resume keeps.
+
+    Raises:
+        ValueError: naming each field that differs, with both values.
+    """
+    trainer = json.loads((folder / f"{TRAINER}.json").read_text())
+    _check_resumable(trainer.get("config", {}), cfg, folder)
+
+
 def _check_resumable(saved: dict, cfg: PretrainConfig, folder: Path) -> None:
     now = asdict(cfg)
     fixed = ("model", "data", "tasks", "batch_size", "semantic_counts", "steps", "seed", "objective", "rho")
