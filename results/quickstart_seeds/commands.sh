@@ -25,3 +25,12 @@ for n in 0 1; do
   cogwam-rl compare evals=[runs/qs_seed0_noise$n/no_state,runs/qs_seed0_noise$n/event] names=[no_state,cogwam_event] \
     baseline=no_state out=results/quickstart_seeds/seed0_noise$n.md
 done
+# the action stream given the true Semantic State at the true transitions (oracle_state), noise 0, every seed
+for s in 1 2 3 4; do
+  R=runs/quickstart_seed$s
+  cogwam-rl --no-progress evaluate checkpoint=$R/cogwam/checkpoint gate=oracle_state episodes=20 workers=10 threads=1 \
+    cache=$R/eval_cache noise_scale=0 out=$R/eval_noise0/oracle_state
+done
+cogwam-rl --no-progress evaluate checkpoint=results/quickstart/cogwam/checkpoint gate=oracle_state episodes=20 \
+  workers=10 threads=1 cache=runs/eval_cache noise_scale=0 out=runs/qs_seed0_noise0/oracle_state
+# copied here: seed<s>/eval_noise0/oracle_state/{metrics.json,metrics.md,episodes.csv}
