@@ -24,7 +24,7 @@ from cogwam_rl.seeds import seed_for
 
 from .bc import PretrainConfig, train
 from .bc.config import OptimConfig
-from .bc.train import check_same_config, complete_checkpoints, dataset_folders
+from .bc.train import check_same_config, checkpoint_step, complete_checkpoints, dataset_folders
 from .eval import compare, compare_table, evaluate_policy, write_media
 
 
@@ -123,7 +123,7 @@ def _train_side_by_side(configs: list[PretrainConfig], progress: bool) -> None:
 def _trained(pcfg: PretrainConfig) -> bool:
     """Whether ``pcfg``'s run is complete; a run folder made with another recipe (e.g. another
     ``train_seed``) is an error, not a model to re-use."""
-    done = sorted(complete_checkpoints(Path(pcfg.out)), key=lambda p: int(p.name.split("_")[1]))
+    done = complete_checkpoints(Path(pcfg.out))
     if not done:
         return False
     try:
@@ -131,7 +131,7 @@ def _trained(pcfg: PretrainConfig) -> bool:
     except ValueError as err:
         msg = f"{pcfg.out} holds a {pcfg.name} run of another recipe; choose another out= ({err})"
         raise ValueError(msg) from None
-    return int(done[-1].name.split("_")[1]) >= pcfg.steps
+    return checkpoint_step(done[-1]) >= pcfg.steps
 
 
 def run(cfg: QuickstartConfig, progress: bool = True) -> dict:

@@ -164,18 +164,24 @@ def save_run_checkpoint(
     state = model.state_dict()
     save_checkpoint(folder, state, **common, extra_tensors={TRAINER: tensors}, extra_json={TRAINER: trainer})
     save_checkpoint(out / "checkpoint", state, **common)
-    old = sorted(complete_checkpoints(out), key=lambda p: int(p.name.split("_")[1]))
+    old = complete_checkpoints(out)
     for stale in old[: max(0, len(old) - max(1, cfg.keep_checkpoints))]:
         shutil.rmtree(stale, ignore_errors=True)
     return folder
 
 
+def checkpoint_step(folder: Path) -> int:
+    """``N`` of a ``checkpoints/step_<N>`` folder."""
+    return int(folder.name.split("_")[1])
+
+
 def complete_checkpoints(out: Path) -> list[Path]:
-    """The ``checkpoints/step_<N>`` folders that hold a trainer state (renamed into place = complete)."""
+    """The ``checkpoints/step_<N>`` folders that hold a trainer state (renamed into place = complete),
+    oldest step first."""
     root = out / "checkpoints"
     if not root.is_dir():
         return []
-    return [p for p in root.glob("step_*") if (p / f"{TRAINER}.json").is_file()]
+    return sorted((p for p in root.glob("step_*") if (p / f"{TRAINER}.json").is_file()), key=checkpoint_step)
 
 
 def check_same_config(folder: Path, cfg: PretrainConfig) -> None:
@@ -222,7 +228,7 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     g = torch.Generator().manual_seed(cfg.seed)
     start = 0
     if cfg.resume and existing:
-        folder = max(existing, key=lambda p: int(p.name.split("_")[1]))
+        folder = existing[-1]
         start = _resume(folder, model, opt, g, cfg)
         print(f"pretrain: resumed from {folder} at step {start}")
     out.mkdir(parents=True, exist_ok=True)
