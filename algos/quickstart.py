@@ -23,6 +23,7 @@ from cogwam_rl.policy import load_model_config, load_policy
 from cogwam_rl.seeds import seed_for
 
 from .bc import PretrainConfig, train
+from .bc import ValidationConfig
 from .bc.config import OptimConfig
 from .bc.train import check_same_config, checkpoint_step, complete_checkpoints, dataset_folders
 from .eval import compare, compare_table, evaluate_policy, write_media
@@ -85,6 +86,9 @@ def _pretrain_config(cfg: QuickstartConfig, name: str, **model_overrides) -> Pre
         out=str(out),
         threads=cfg.threads,
         checkpoint_every=max(100, cfg.steps // 5),
+        # three held-out validations (7 s each for tiny) instead of one per 500 steps; they draw from
+        # their own generator, so the trained weights are the same either way
+        val=replace(ValidationConfig(), every=max(100, cfg.steps // 3)),
         seed=cfg.train_seed,
     )
     return replace(base, resume=bool(complete_checkpoints(out)))

@@ -11,6 +11,9 @@ import torch
 from cogwam_rl.atomic import write_text_atomic
 
 
+IMPL_FLAGS = ("foreach", "fused", "capturable", "differentiable")  # how an optimizer steps, not state
+
+
 def trainer_state(opt, generator: torch.Generator) -> tuple[dict[str, torch.Tensor], dict]:
     """``(tensors, json)`` of an optimizer and an RNG generator (plus torch's global RNG)."""
     state = opt.state_dict()
@@ -38,7 +41,11 @@ def restore_trainer(opt, generator: torch.Generator, tensors: dict, meta: dict) 
         entry.update({k.split(".", 2)[2]: t for k, t in tensors.items() if k.startswith(f"optim.{idx}.")})
         if entry:
             state[idx] = entry
+    # the implementation flags (foreach, fused, ...) are the running code's choice, not saved state
+    impl = [{k: g[k] for k in IMPL_FLAGS if k in g} for g in opt.param_groups]
     opt.load_state_dict({"state": state, "param_groups": meta["param_groups"]})
+    for group, flags in zip(opt.param_groups, impl, strict=True):
+        group.update(flags)
     generator.set_state(tensors["rng.generator"])
     torch.set_rng_state(tensors["rng.torch"])
 

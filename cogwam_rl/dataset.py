@@ -393,6 +393,15 @@ class DemoDataset:
         return self.tokenizer.decode(self.td.get(key)[i, :n].tolist())
 
     def _generation_target(self, i: int, prev: int, fresh: bool) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(ids [GENERATION_LEN], length)`` of frame ``i``'s target, memoised: a pure function of the
+        frames' texts, rebuilt from strings otherwise at every semantic and scheduled-sampling batch."""
+        cache = self.__dict__.setdefault("_targets", {})
+        key = (i, prev, fresh)
+        if key not in cache:
+            cache[key] = self._build_generation_target(i, prev, fresh)
+        return cache[key]
+
+    def _build_generation_target(self, i: int, prev: int, fresh: bool) -> tuple[torch.Tensor, torch.Tensor]:
         cur_items = parse_memory_text(self._text(("text", "complete"), i))
         prev_items = [] if fresh else parse_memory_text(self._text(("text", "complete"), prev))
         text = generation_target(memory_increment(prev_items, cur_items), self._text(("text", "subtask"), i))

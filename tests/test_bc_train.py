@@ -132,6 +132,58 @@ def test_trimming_the_generation_targets_changes_no_semantic_loss(folder):
         assert float(trimmed[k]) == pytest.approx(float(full[k]), rel=1e-5, abs=1e-6)
 
 
+def test_memoised_generation_targets_equal_freshly_built_ones(folder):
+    ds = DemoDataset(folder, "train")
+    idx = torch.arange(0, len(ds), 7)
+    first = ds.semantic_at(idx)
+    assert ds._targets  # filled
+    again = ds.semantic_at(idx)
+    fresh = DemoDataset(folder, "train")
+    fresh_at = fresh.semantic_at(idx)
+    for key in (("target", "generation"), ("target", "generation_len")):
+        assert torch.equal(first.get(key), again.get(key))
+        assert torch.equal(first.get(key), fresh_at.get(key))
+    # the batch holds copies: editing it leaves the memo as it was
+    again.get(("target", "generation")).fill_(0)
+    assert torch.equal(ds.semantic_at(idx).get(("target", "generation")), first.get(("target", "generation")))
+
+
+def test_the_optimizer_steps_foreach_bit_for_bit_like_the_per_tensor_loop(folder, tmp_path):
+    from cogwam_rl.algos.bc.train import make_optimizer
+
+    ds = DemoDataset(folder, "train")
+    cfg = _cfg(folder, tmp_path)
+    params = {}
+    for foreach in (True, False):
+        model = _model(ds)
+        opt = make_optimizer(model, cfg)
+        assert all(g["foreach"] for g in opt.param_groups)
+        for g in opt.param_groups:
+            g["foreach"] = foreach
+        gen = torch.Generator().manual_seed(3)
+        for _ in range(3):
+            batch = ds.physical_batch(6, generator=gen)
+            loss = sum(physical_losses(model, batch, gen).values())
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+        params[foreach] = [p.detach().clone() for p in model.parameters()]
+    assert all(torch.equal(a, b) for a, b in zip(params[True], params[False], strict=True))
+
+
+def test_a_resumed_optimizer_keeps_the_running_codes_implementation_flags(folder):
+    from cogwam_rl.algos.runlog import restore_trainer, trainer_state
+
+    model = _model(DemoDataset(folder, "train"))
+    old = torch.optim.AdamW(model.parameters(), lr=1e-3)  # foreach=None, as before foreach=True
+    tensors, meta = trainer_state(old, torch.Generator())
+    assert meta["param_groups"][0]["foreach"] is None
+    new = torch.optim.AdamW(model.parameters(), lr=5e-4, foreach=True)
+    restore_trainer(new, torch.Generator(), tensors, meta)
+    assert new.param_groups[0]["foreach"] is True
+    assert new.param_groups[0]["lr"] == 1e-3  # the saved hyperparameters are restored
+
+
 def test_generation_loss_ignores_keep_targets_when_gen_on_keep_is_zero(folder):
     ds = DemoDataset(folder, "train")
     model = _model(ds)

@@ -139,7 +139,11 @@ def make_optimizer(model: CogWAMModel, cfg: PretrainConfig) -> torch.optim.AdamW
         for name, ps in param_groups(model).items()
         if ps
     ]
-    return torch.optim.AdamW(groups, betas=tuple(o.betas), eps=o.eps, weight_decay=o.weight_decay)
+    # foreach: the same updates bit for bit as the per-tensor loop torch picks on CPU, in about 2/3 of
+    # the time (tests/test_bc_train.py); fused would be faster still but rounds differently
+    return torch.optim.AdamW(
+        groups, betas=tuple(o.betas), eps=o.eps, weight_decay=o.weight_decay, foreach=True
+    )
 
 
 def set_lr(opt: torch.optim.Optimizer, cfg: PretrainConfig, step: int) -> float:
