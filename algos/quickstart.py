@@ -22,8 +22,7 @@ from cogwam_rl.atomic import write_bytes_atomic, write_json_atomic, write_text_a
 from cogwam_rl.policy import load_model_config, load_policy
 from cogwam_rl.seeds import seed_for
 
-from .bc import PretrainConfig, train
-from .bc import ValidationConfig
+from .bc import PretrainConfig, ValidationConfig, train
 from .bc.config import OptimConfig
 from .bc.train import check_same_config, checkpoint_step, complete_checkpoints, dataset_folders
 from .eval import compare, compare_table, evaluate_policy, write_media

@@ -10,7 +10,6 @@ import torch
 
 from cogwam_rl.atomic import write_text_atomic
 
-
 IMPL_FLAGS = ("foreach", "fused", "capturable", "differentiable")  # how an optimizer steps, not state
 
 
