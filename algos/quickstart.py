@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import io
 import shutil
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -51,6 +53,10 @@ class QuickstartConfig:
     max_steps: control-step limit of evaluation episodes (0 = the task's own limit).
     threads: torch threads (0 = torch's default).
     parallel_train: train the two models side by side, one process and one thread each.
+    parallel_eval: evaluate in single-thread processes (the baseline as soon as its training ends,
+        while CogWAM still trains; then CogWAM's gates split over two). They fill the episode cache
+        that the report then reads back, so the records are those of an evaluation in one process
+        (tested; the measured latencies differ, as they do from run to run).
     """
 
     out: str = "runs/quickstart"
@@ -70,6 +76,7 @@ class QuickstartConfig:
     max_steps: int = 0
     threads: int = 0
     parallel_train: bool = True
+    parallel_eval: bool = True
 
 
 def _pretrain_config(cfg: QuickstartConfig, name: str, **model_overrides) -> PretrainConfig:
@@ -97,30 +104,121 @@ def _train_one(pcfg: PretrainConfig, position: int, progress: bool) -> None:
     import torch
 
     torch.set_num_threads(1)
-    if progress:  # one bar line per run
+    _bar_position(position, progress)
+    train(pcfg, progress=progress)
+
+
+def _bar_position(position: int, progress: bool) -> None:
+    if progress:  # one bar line per process
         from functools import partialmethod
 
         from tqdm.auto import tqdm
 
         tqdm.__init__ = partialmethod(tqdm.__init__, position=position)
-    train(pcfg, progress=progress)
 
 
-def _train_side_by_side(configs: list[PretrainConfig], progress: bool) -> None:
-    """Trains the runs in one process each, one torch thread each: on a 2-core machine two
-    single-thread runs side by side finish sooner than the same runs one after the other."""
+@dataclass(frozen=True)
+class _EvalJob:
+    """One closed-loop evaluation of the quickstart: a run's checkpoint under one gate."""
+
+    run: str  # the run folder
+    gate: str
+    trace: int  # episodes per task whose replay trace is kept (for the video)
+
+
+def _evaluate(job: _EvalJob, cfg: QuickstartConfig, progress: bool) -> dict:
+    """``evaluate_policy`` of ``job`` with the quickstart's seeds and cache: the one call that the report
+    and the processes filling the cache share, so that both key the same cache entries."""
+    seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
+    policy = load_policy(Path(job.run), gate=job.gate, noise_scale=cfg.noise_scale)
+    return evaluate_policy(
+        policy,
+        cfg.tasks,
+        ["std"],
+        seeds,
+        workers=cfg.workers,
+        max_steps=cfg.max_steps,
+        cache=Path(cfg.out) / "eval_cache",
+        progress=progress,
+        trace_episodes=job.trace,
+        checkpoint=str(Path(job.run) / "checkpoint"),
+    )
+
+
+def _evaluate_jobs(jobs: list[_EvalJob], cfg: QuickstartConfig, position: int, progress: bool) -> None:
+    import torch
+
+    torch.set_num_threads(1)
+    _bar_position(position, progress)
+    for job in jobs:
+        _evaluate(job, cfg, progress)
+
+
+def _start_evaluations(jobs: list[_EvalJob], cfg: QuickstartConfig, position: int, progress: bool):
+    """A started process running ``jobs`` one after the other, one torch thread."""
     import multiprocessing as mp
+
+    proc = mp.get_context("spawn").Process(target=_evaluate_jobs, args=(jobs, cfg, position, progress))
+    proc.start()
+    return proc
+
+
+def _join_evaluations(procs: list) -> None:
+    """Waits for cache-filling processes; one that failed only costs time (the report evaluates what
+    is missing from the cache itself)."""
+    for p in procs:
+        p.join()
+        if p.exitcode != 0:
+            print(f"quickstart: an evaluation process exited with {p.exitcode}; the report runs the rest")
+
+
+def _split(jobs: list[_EvalJob], parts: int) -> list[list[_EvalJob]]:
+    """Longest first onto the least loaded part. Jobs are not split by seed: the episodes of a batched
+    evaluation depend on which seeds share its batches, and the cache keys them on that."""
+    loads, groups = [0.0] * parts, [[] for _ in range(parts)]
+    for job in sorted(jobs, key=lambda j: -_cost(j)):
+        i = loads.index(min(loads))
+        groups[i].append(job)
+        loads[i] += _cost(job)
+    return [g for g in groups if g]
+
+
+def _cost(job: _EvalJob) -> float:
+    # measured on the quickstart (20 seeds): sync 11.3 s, oracle 11.1 s, event with its trace 13.3 s
+    return 1.2 if job.trace else 1.0
+
+
+def _train_side_by_side(
+    configs: list[PretrainConfig], progress: bool, then: dict[str, Callable[[int], object]] | None = None
+) -> list:
+    """Trains the runs in one process each, one torch thread each: on a 2-core machine two
+    single-thread runs side by side finish sooner than the same runs one after the other.
+
+    ``then[name](position)`` starts a process (e.g. :func:`_start_evaluations`) as soon as run ``name``
+    has trained, on the core it leaves free; those processes are returned, still running."""
+    import multiprocessing as mp
+    from multiprocessing.connection import wait
 
     ctx = mp.get_context("spawn")
     print(f"quickstart: pretraining {', '.join(c.name for c in configs)} side by side, one core each")
-    procs = [ctx.Process(target=_train_one, args=(c, i, progress)) for i, c in enumerate(configs)]
-    for p in procs:
+    procs = {c.name: ctx.Process(target=_train_one, args=(c, i, progress)) for i, c in enumerate(configs)}
+    for p in procs.values():
         p.start()
-    for p in procs:
-        p.join()
-    failed = [c.name for c, p in zip(configs, procs, strict=True) if p.exitcode != 0]
+    running, evals = dict(procs), []
+    while running:
+        wait([p.sentinel for p in running.values()])
+        for name, p in list(running.items()):
+            if p.exitcode is None:
+                continue
+            del running[name]
+            if p.exitcode == 0 and then and name in then:
+                print(f"quickstart: {name} trained; evaluating it while the others train")
+                evals.append(then[name](len(configs) + len(evals)))
+    failed = [name for name, p in procs.items() if p.exitcode != 0]
     if failed:
+        _join_evaluations(evals)
         raise RuntimeError(f"pretraining failed for {failed}; see the output above (rerun to resume)")
+    return evals
 
 
 def _trained(pcfg: PretrainConfig) -> bool:
@@ -145,10 +243,12 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
         raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
     # 1. demonstrations (shared by both runs)
     runs = {"cogwam": {}, "no_state": {"semantic": False}}
     configs = {name: _pretrain_config(cfg, name, **kw) for name, kw in runs.items()}
     data = [str(p) for p in dataset_folders(configs["cogwam"], progress)]
+    seconds = {"demos": time.perf_counter() - t0}
     # 2. pretraining, same data and budget
     todo = []
     for name, pcfg in configs.items():
@@ -157,39 +257,31 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
             print(f"quickstart: {name} already trained ({pcfg.out})")
         else:
             todo.append(pcfg)
+    event = next((g for g in cfg.gates if g.startswith("event")), cfg.gates[0])
+    cogwam_run = configs["cogwam"].out
+    jobs = {f"cogwam {g}": _EvalJob(cogwam_run, g, 1 if g == event else 0) for g in cfg.gates}
+    baseline = "no_state"
+    jobs[baseline] = _EvalJob(configs["no_state"].out, "sync", 0)  # no gate: it has no Semantic State
+    evals = []
+    t1 = time.perf_counter()
     if cfg.parallel_train and len(todo) > 1:
-        _train_side_by_side(todo, progress)
+        then = {baseline: lambda pos: _start_evaluations([jobs[baseline]], cfg, pos, progress)}
+        evals = _train_side_by_side(todo, progress, then if cfg.parallel_eval else None)
     else:
         for pcfg in todo:
             print(f"quickstart: pretraining {pcfg.name} ({cfg.model}, {cfg.steps} steps)")
             train(pcfg, progress=progress)
-    # 3. closed-loop evaluation on held-out seeds
-    seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
-    cache = out / "eval_cache"
-    results: dict[str, dict] = {}
-    event = next((g for g in cfg.gates if g.startswith("event")), cfg.gates[0])
-    common = dict(workers=cfg.workers, max_steps=cfg.max_steps, cache=cache, progress=progress)
-    for gate in cfg.gates:
-        policy = load_policy(Path(configs["cogwam"].out), gate=gate, noise_scale=cfg.noise_scale)
-        results[f"cogwam {gate}"] = evaluate_policy(
-            policy,
-            cfg.tasks,
-            ["std"],
-            seeds,
-            trace_episodes=1 if gate == event else 0,
-            checkpoint=str(Path(configs["cogwam"].out) / "checkpoint"),
-            **common,
-        )
-    baseline = "no_state"
-    policy = load_policy(Path(configs["no_state"].out), gate="sync", noise_scale=cfg.noise_scale)  # no gate
-    results[baseline] = evaluate_policy(
-        policy,
-        cfg.tasks,
-        ["std"],
-        seeds,
-        checkpoint=str(Path(configs["no_state"].out) / "checkpoint"),
-        **common,
-    )
+    seconds["pretrain"] = time.perf_counter() - t1
+    # 3. closed-loop evaluation on held-out seeds (filled in parallel, then read back in order)
+    t2 = time.perf_counter()
+    if cfg.parallel_eval:
+        rest = {name: job for name, job in jobs.items() if name != baseline or not evals}
+        groups = _split(list(rest.values()), 2)
+        print(f"quickstart: evaluating {', '.join(rest)} in {len(groups)} processes, one core each")
+        evals += [_start_evaluations(g, cfg, i, progress) for i, g in enumerate(groups)]
+        _join_evaluations(evals)
+    results = {name: _evaluate(job, cfg, progress) for name, job in jobs.items()}
+    seconds["evaluate"] = time.perf_counter() - t2
     # 4. report
     table = compare_table(results, baseline)
     diff = compare(results[f"cogwam {event}"], results[baseline])
@@ -197,13 +289,17 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
         results[f"cogwam {event}"], out, video=cfg.video, timelines=True, max_steps=cfg.max_steps
     )
     plots = _plots(results, configs, out)
+    seconds["report"] = time.perf_counter() - t2 - seconds["evaluate"]
+    seconds["total"] = time.perf_counter() - t0
     summary = {
         "config": cfg.__dict__,
         "data": data,
         "runs": {name: pcfg.out for name, pcfg in configs.items()},
         "metrics": {name: r["metrics"] for name, r in results.items()},
+        "timing": {name: r["timing"] for name, r in results.items()},  # of the report's read-back
         "event_minus_baseline_sr": diff["overall"],
         "media": [str(p) for p in media] + [str(p) for p in plots],
+        "seconds": seconds,  # wall time per stage of this call (stages re-used from a folder are fast)
     }
     write_json_atomic(out / "metrics.json", summary)
     d = diff["overall"]
@@ -221,6 +317,7 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
     ]
     write_text_atomic(out / "compare.md", "\n".join(text))
     print("\n".join(text))
+    print("quickstart: wall time " + ", ".join(f"{k} {v:.1f} s" for k, v in seconds.items()))
     print(f"quickstart: wrote {out}/metrics.json, {out}/compare.md, plots in {out}/plots, media in {out}")
     return summary
 

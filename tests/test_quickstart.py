@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from dataclasses import replace
 
 import pytest
@@ -52,10 +53,31 @@ def test_quickstart_runs_every_stage_and_reuses_its_work(tmp_path, monkeypatch):
         assert yaml.safe_load((out / name / "config.yaml").read_text())["seed"] == 3
     meta = json.loads((out / "no_state" / "checkpoint" / "policy.json").read_text())
     assert meta["model"]["semantic"] is False
+    # every episode came from the two evaluation processes (the baseline's while CogWAM trained)
+    assert all(t["episodes_run"] == 0 and t["episodes_cached"] == 2 for t in summary["timing"].values())
+    assert set(summary["seconds"]) == {"demos", "pretrain", "evaluate", "report", "total"}
     again = run(cfg, progress=False)  # everything is reused: same numbers
     assert again["metrics"] == summary["metrics"]
+    # the same models evaluated in this process alone give the same records
+    alone = tmp_path / "alone"
+    for name in ("cogwam", "no_state"):
+        shutil.copytree(out / name, alone / name)
+    sequential = run(replace(cfg, out=str(alone), parallel_eval=False), progress=False)
+    assert all(t["episodes_run"] == 2 for t in sequential["timing"].values())
+    assert _outcomes(sequential["metrics"]) == _outcomes(summary["metrics"])
     with pytest.raises(ValueError, match=r"another recipe.*seed: checkpoint 3 vs now 4"):
         run(replace(cfg, train_seed=4), progress=False)  # not the models of seed 3 under seed 4's name
+
+
+def _outcomes(metrics: dict) -> dict:
+    """The metrics without the measured latencies (wall-clock: they differ from run to run)."""
+    timed = {"decide_ms", "generate_ms", "act_ms", "latency_ms"}
+    out = {}
+    for name, m in metrics.items():
+        groups = {"overall": m["overall"], **m["groups"]}
+        out[name] = {g: {k: v for k, v in row.items() if k not in timed} for g, row in groups.items()}
+    assert all("sr" in row and "delay_ms" in row for rows in out.values() for row in rows.values())
+    return out
 
 
 def test_quickstart_rejects_a_negative_noise_scale(tmp_path):
