@@ -394,7 +394,8 @@ class DemoDataset:
 
     def _generation_target(self, i: int, prev: int, fresh: bool) -> tuple[torch.Tensor, torch.Tensor]:
         """``(ids [GENERATION_LEN], length)`` of frame ``i``'s target, memoised: a pure function of the
-        frames' texts, rebuilt from strings otherwise at every semantic and scheduled-sampling batch."""
+        frames' texts, rebuilt from strings otherwise at every semantic and scheduled-sampling batch
+        (about 1 KB per frame asked for: 140 MB if all 140k frames of the 300-demo suite are)."""
         cache = self.__dict__.setdefault("_targets", {})
         key = (i, prev, fresh)
         if key not in cache:
