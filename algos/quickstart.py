@@ -93,7 +93,7 @@ def _pretrain_config(cfg: QuickstartConfig, name: str, **model_overrides) -> Pre
         threads=cfg.threads,
         checkpoint_every=max(100, cfg.steps // 5),
         # three held-out validations (7 s each for tiny) instead of one per 500 steps; they draw from
-        # their own generator, so the trained weights are the same either way
+        # their own generator: a fresh clone trained the weights of results/quickstart bit for bit
         val=replace(ValidationConfig(), every=max(100, cfg.steps // 3)),
         seed=cfg.train_seed,
     )
