@@ -44,9 +44,9 @@ class QuickstartConfig:
     seed: first evaluation-seed index.
     train_seed: initialisation, batch and sampling seed of both pretraining runs (``pretrain``'s ``seed``).
     noise_scale: start-noise scale of the flow-matching sampler in evaluation (``evaluate``'s
-        ``noise_scale``). The default 0 gives deterministic chunks; 1 is the trained distribution. Over five
-        training seeds (README) the margin over the baseline was never smaller at 0 than at 1 (mean +31
-        against +20 SR points), and it reached 20 points in 4 seeds against 2.
+        ``noise_scale``). The default 0 gives deterministic chunks; 1 is the trained distribution. Over seven
+        training seeds (README) the margin over the baseline averaged +32 SR points at 0 against +24 at
+        1, and it reached 20 points in 6 seeds against 4 (it was smaller at 0 in one seed).
     gates: gates CogWAM is evaluated with; the first ``event`` one is compared with the baseline.
     workers: envs per batched policy call in evaluation.
     video: write one video (and timeline) of the first episode under ``event``.
