@@ -275,7 +275,8 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
     # 3. closed-loop evaluation on held-out seeds (filled in parallel, then read back in order)
     t2 = time.perf_counter()
     if cfg.parallel_eval:
-        rest = {name: job for name, job in jobs.items() if name != baseline or not evals}
+        started = {baseline} if evals else set()  # the only job _train_side_by_side starts early
+        rest = {name: job for name, job in jobs.items() if name not in started}
         groups = _split(list(rest.values()), 2)
         print(f"quickstart: evaluating {', '.join(rest)} in {len(groups)} processes, one core each")
         evals += [_start_evaluations(g, cfg, i, progress) for i, g in enumerate(groups)]
