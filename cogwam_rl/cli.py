@@ -105,6 +105,15 @@ def _pretrain(overrides: list[str], progress: bool) -> None:
     train(compose("pretrain", overrides, PretrainConfig), progress=progress)
 
 
+def _validate(overrides: list[str], progress: bool) -> None:
+    from cogwam_rl.algos.bc.validate_checkpoint import ValidateConfig, format_validation, validate_checkpoint
+
+    cfg = compose("validate", overrides, ValidateConfig)
+    print(format_validation(validate_checkpoint(cfg, progress=progress)))
+    if cfg.out:
+        print(f"\nwritten: {cfg.out} (validation.json, validation.md)")
+
+
 def _evaluate(overrides: list[str], progress: bool) -> None:
     from cogwam_rl.algos.eval import EvalConfig, evaluate, format_table
 
@@ -183,6 +192,9 @@ COMMANDS: dict[str, Command] = {
     "finetune": Command(
         "finetune", "closed-loop fine-tuning: algo=ppo_gate (gate PPO, budgeted) | sb3 | exposure", _finetune
     ),
+    "validate": Command(
+        "validate", "a checkpoint's validation metrics per task and split (train vs held-out)", _validate
+    ),
     "evaluate": Command("evaluate", "closed-loop evaluation of a checkpoint (SR, delay, ...)", _evaluate),
     "compare": Command("compare", "paired comparison of evaluations over the same seeds", _compare),
     "compare-gates": Command(
@@ -260,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as err:
         print(f"cogwam-rl {name}: config error: {err}", file=sys.stderr)
         return 2
-    except ValueError as err:
+    except (ValueError, FileNotFoundError) as err:  # bad values, missing checkpoints or datasets
         print(f"cogwam-rl {name}: error: {err}", file=sys.stderr)
         return 2
     return 0
@@ -268,6 +280,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _schemas() -> dict[str, type]:
     from cogwam_rl.algos.bc import PretrainConfig
+    from cogwam_rl.algos.bc.validate_checkpoint import ValidateConfig
     from cogwam_rl.algos.bench_policy import BenchPolicyConfig
     from cogwam_rl.algos.bench_train import BenchTrainConfig
     from cogwam_rl.algos.compare_gates import CompareGatesConfig
@@ -294,6 +307,7 @@ def _schemas() -> dict[str, type]:
         "pretrain": PretrainConfig,
         "compare": CompareConfig,
         "evaluate": EvalConfig,
+        "validate": ValidateConfig,
         "compare_gates": CompareGatesConfig,
         "finetune": finetune_schema([])[0],
     }

@@ -338,6 +338,63 @@ def test_a_corrupt_checkpoint_gives_an_error_that_names_the_problem(
         load_checkpoint(tmp_path / "nothing-here")
 
 
+def test_validate_reports_each_task_and_split_like_the_training_validation(folder, checkpoint, tmp_path):
+    from cogwam_rl.algos.bc import ValidationConfig, validate
+    from cogwam_rl.algos.bc.validate_checkpoint import ValidateConfig, format_validation, validate_checkpoint
+
+    budget = dict(frames=8, samples=2, decision_points=16, generations=4, batch_size=8, seed=3)
+    out = tmp_path / "val"
+    result = validate_checkpoint(ValidateConfig(checkpoint=str(checkpoint), out=str(out), **budget), False)
+    assert result["data"] == [str(folder)]  # the checkpoint's own training data by default
+    pairs = [(r["task"], r["split"]) for r in result["rows"]]
+    assert pairs == [("sequence_press", "train"), ("sequence_press", "val")]
+    model = load_policy(checkpoint).model
+    vcfg = ValidationConfig(**{k: v for k, v in budget.items() if k != "seed"})
+    for row in result["rows"]:
+        data = DemoDataset(folder, row["split"], allow_update_share=True)
+        assert row["frames"] == len(data) and row["update_points"] == len(data.pools["update"])
+        expected = validate(model, data, vcfg, seed=3)
+        assert {k: row[k] for k in expected} == expected
+    assert json.loads((out / "validation.json").read_text())["rows"] == result["rows"]
+    table = (out / "validation.md").read_text()
+    assert table.strip() == format_validation(result) and table.count("| sequence_press |") == 2
+
+
+def test_validate_command_prints_the_table(checkpoint, capsys):
+    from cogwam_rl.cli import main
+
+    args = ["splits=[val]", "frames=4", "samples=2", "decision_points=8", "generations=2", "batch_size=8"]
+    assert main(["--no-progress", "validate", f"checkpoint={checkpoint}", *args]) == 0
+    out = capsys.readouterr().out
+    assert "| sequence_press | val |" in out and "| sequence_press | train |" not in out
+    assert main(["validate", "--print-config", "splits=[val]"]) == 0
+    assert "splits:\n- val" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "override, error, match",
+    [
+        ({"tasks": ["drawer"]}, ValueError, "no episodes of 'drawer'"),
+        ({"data": ["no/such/data"]}, FileNotFoundError, "no dataset at no/such/data"),
+        ({"splits": ["test"]}, ValueError, "splits must be"),
+        ({"checkpoint": ""}, ValueError, "checkpoint= is required"),
+    ],
+)
+def test_validate_errors_name_what_is_wrong(checkpoint, override, error, match):
+    from cogwam_rl.algos.bc.validate_checkpoint import ValidateConfig, validate_checkpoint
+
+    cfg = replace(ValidateConfig(checkpoint=str(checkpoint), generations=2, frames=4), **override)
+    with pytest.raises(error, match=match):
+        validate_checkpoint(cfg, progress=False)
+
+
+def test_validate_refuses_data_with_another_vocabulary(folder):
+    from cogwam_rl.algos.bc.validate_checkpoint import _dataset
+
+    with pytest.raises(ValueError, match="another vocabulary"):
+        _dataset([folder], "val", "sequence_press", vocab_hash="0" * 64)
+
+
 def test_data_from_several_folders_is_concatenated(folder, tmp_path):
     other = tmp_path / "other"
     make_demos(DemosConfig(tasks=["handover"], episodes=2, workers=1, out=str(other)), progress=False)

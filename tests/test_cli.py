@@ -76,6 +76,13 @@ def test_bad_override_exits_2(capsys):
     assert "unknown key 'nope'" in capsys.readouterr().err
 
 
+def test_a_missing_checkpoint_exits_2_with_a_message_instead_of_a_traceback(tmp_path, capsys):
+    for command in ("evaluate", "validate"):
+        assert main([command, f"checkpoint={tmp_path / 'nothing'}"]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"cogwam-rl {command}: error: ") and "no checkpoint" in err
+
+
 def test_console_script_runs_in_a_subprocess():
     proc = subprocess.run(
         [sys.executable, "-m", "cogwam_rl.cli", "envs", "tasks=[handover]"],
