@@ -16,4 +16,5 @@ video_size: 192
 timelines: true
 device: cpu
 noise_scale: 1.0      # flow-matching start noise (1 = as trained, 0 = deterministic chunks)
+expert_beta: 0.0      # share of steps the scripted expert acts (1 = a diagnostic: the policy only keeps its state)
 threads: 1              # torch threads (0 = torch's default)

@@ -244,6 +244,20 @@ def test_noise_scale_is_recorded_and_keys_its_own_cache(checkpoint, tmp_path):
     assert again["timing"]["episodes_cached"] == 1 and again["episodes"] == det["episodes"]
 
 
+def test_expert_beta_1_lets_the_scripted_expert_act_and_keys_its_own_cache(checkpoint, tmp_path):
+    """The untrained policy fails; with the expert executing every chunk the same seed succeeds, while the
+    policy still decided and generated at every tick."""
+    own = evaluate(_cfg(checkpoint, tmp_path, episodes=1, max_steps=0, gate="oracle"), progress=False)
+    expert = evaluate(
+        _cfg(checkpoint, tmp_path, episodes=1, max_steps=0, gate="oracle", expert_beta=1.0), progress=False
+    )
+    assert expert["timing"]["episodes_run"] == 1  # not served from the policy's own records
+    a, b = own["episodes"][0], expert["episodes"][0]
+    assert a["seed"] == b["seed"] and not a["success"] and b["success"]
+    assert b["steps"] == len(b["decisions"]) > 1 and b["sem_steps"] == b["steps"] and b["regen"] >= 2
+    assert "the scripted expert acting on 100% of the steps" in (tmp_path / "out" / "metrics.md").read_text()
+
+
 def test_records_with_one_worker_depend_only_on_their_seed(checkpoint):
     policy = load_policy(checkpoint, gate="sync")
     both = {r["seed"]: (r, t) for r, t in run_episodes(policy, TASK, "std", SEEDS[:2], max_steps=SHORT)}
@@ -320,6 +334,7 @@ def test_cli_evaluate_prints_the_table(checkpoint, tmp_path, capsys):
         ("checkpoint=/nonexistent/run", "no checkpoint at /nonexistent/run"),
         ("variants=[hard]", "has no variant 'hard'"),
         ("noise_scale=-1", "noise_scale must be >= 0"),
+        ("expert_beta=1.5", "expert_beta must be in [0, 1]"),
     ],
 )
 def test_cli_evaluate_bad_input_names_the_problem(checkpoint, tmp_path, capsys, override, message):

@@ -8,6 +8,7 @@ Layout::
 
 ``key`` hashes the policy's content (:func:`policy_fingerprint`: weights, model config, spec and
 vocabulary, so a checkpoint and the same policy in memory share entries), the gate spec, the step limit,
+the expert's share of the acting (when not 0),
 the batch width (``workers``: batched records depend on their batch partners, see ``rollout``), the
 task versions (:func:`cogwam_rl.envs.task_versions`) and :data:`RECORD_FORMAT`, bumped whenever the
 record's fields or the rollout change.
@@ -54,9 +55,19 @@ class EpisodeCache:
         gate: gate spec.
         max_steps: step limit (0 = the task's).
         workers: batch width of the rollouts.
+        expert_beta: share of steps the scripted expert acts (part of the key when not 0).
     """
 
-    def __init__(self, root: str | Path, *, model: str, gate: str, max_steps: int, workers: int) -> None:
+    def __init__(
+        self,
+        root: str | Path,
+        *,
+        model: str,
+        gate: str,
+        max_steps: int,
+        workers: int,
+        expert_beta: float = 0.0,
+    ) -> None:
         self.fields = {
             "format": RECORD_FORMAT,
             "model": model,
@@ -65,6 +76,8 @@ class EpisodeCache:
             "workers": int(workers),
             "tasks": task_versions(),
         }
+        if expert_beta:  # the default leaves the keys of earlier runs as they were
+            self.fields["expert_beta"] = float(expert_beta)
         self.key = hashlib.sha256(json.dumps(self.fields, sort_keys=True).encode()).hexdigest()[:16]
         self.folder = Path(root) / self.key
 

@@ -48,6 +48,10 @@ class EvalConfig:
     device: where the policy runs.
     noise_scale: scale of the flow-matching sampler's starting noise (1 = as trained; 0 = deterministic
         chunks); part of the cache key when not 1.
+    expert_beta: probability that a replanning step executes the scripted expert's chunk instead of the
+        policy's (0 = the policy acts, the evaluation proper). At 1 the expert acts and the policy only
+        keeps its Semantic State, which measures the semantic side on the expert's states (a diagnostic:
+        SR is then the expert's). Part of the cache key when not 0.
     threads: torch threads during the run (0 = torch's default; on a shared 2-core machine more than one
         thread oversubscribes the cores and slows the policy many times over).
     """
@@ -69,6 +73,7 @@ class EvalConfig:
     timelines: bool = True
     device: str = "cpu"
     noise_scale: float = 1.0
+    expert_beta: float = 0.0
     threads: int = 1
 
 
@@ -96,6 +101,7 @@ def evaluate_policy(
     workers: int = 1,
     parallel: bool = False,
     max_steps: int = 0,
+    expert_beta: float = 0.0,
     cache: str | Path | None = None,
     cache_key: str | None = None,
     trace_episodes: int = 0,
@@ -108,7 +114,7 @@ def evaluate_policy(
         policy: a :class:`~cogwam_rl.policy.CogWAMPolicy` (in memory or loaded); put in eval mode for the
             run, its action-noise generator restored afterwards.
         seeds: env seeds (e.g. ``[seed_for("evaluation", i) for i in range(50)]``).
-        workers, parallel, max_steps: see :func:`~cogwam_rl.algos.eval.rollout.run_episodes`.
+        workers, parallel, max_steps, expert_beta: see :func:`~cogwam_rl.algos.eval.rollout.run_episodes`.
         cache: episode cache folder (None = no caching).
         cache_key: the model part of the cache key (default: :func:`policy_fingerprint`).
         trace_episodes: return the replay traces of the first this many seeds per task and variant
@@ -127,8 +133,8 @@ def evaluate_policy(
     store = None
     if cache:
         model_key = cache_key or policy_fingerprint(policy)
-        gate_key = policy.gate.cache_key
-        store = EpisodeCache(cache, model=model_key, gate=gate_key, max_steps=max_steps, workers=workers)
+        limits = dict(max_steps=max_steps, workers=workers, expert_beta=expert_beta)
+        store = EpisodeCache(cache, model=model_key, gate=policy.gate.cache_key, **limits)
     records: dict[tuple, dict] = {}
     traces: dict[str, dict] = {}
     ran = 0
@@ -173,6 +179,7 @@ def evaluate_policy(
                     workers=workers,
                     parallel=parallel,
                     max_steps=max_steps,
+                    expert_beta=expert_beta,
                     on_episode=done,
                 )
                 ran += len(todo)
@@ -250,6 +257,8 @@ def _check_config(cfg: EvalConfig) -> Path:
         raise ValueError(f"workers must be >= 1, got {cfg.workers}")
     if not cfg.noise_scale >= 0.0:
         raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
+    if not 0.0 <= cfg.expert_beta <= 1.0:
+        raise ValueError(f"expert_beta must be in [0, 1], got {cfg.expert_beta}")
     if cfg.max_steps < 0 or cfg.video_episodes < 0 or cfg.threads < 0:
         raise ValueError(
             f"max_steps, video_episodes and threads must be >= 0, got {cfg.max_steps}, {cfg.video_episodes}, "
@@ -280,6 +289,7 @@ def evaluate(cfg: EvalConfig, progress: bool = True) -> dict:
     policy = load_policy(folder, gate=cfg.gate, device=cfg.device, noise_scale=cfg.noise_scale)
     seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
     tag = policy.gate.spec + (f"_noise{cfg.noise_scale:g}" if cfg.noise_scale != 1.0 else "")
+    tag += f"_expert{cfg.expert_beta:g}" if cfg.expert_beta else ""
     out = Path(cfg.out) if cfg.out else default_out(folder, tag)
     threads = torch.get_num_threads()
     if cfg.threads:
@@ -293,6 +303,7 @@ def evaluate(cfg: EvalConfig, progress: bool = True) -> dict:
             workers=cfg.workers,
             parallel=cfg.parallel,
             max_steps=cfg.max_steps,
+            expert_beta=cfg.expert_beta,
             cache=cfg.cache or None,
             trace_episodes=cfg.video_episodes if (cfg.video or cfg.timelines) else 0,
             progress=progress,

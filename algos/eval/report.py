@@ -51,6 +51,8 @@ def format_table(result: dict) -> str:
     eps = result["metrics"]["overall"].get("episodes", 0)
     noise = result.get("config", {}).get("noise_scale", 1.0)
     sampler = f", sampler noise x{noise:g}" if noise != 1.0 else ""
+    beta = result.get("config", {}).get("expert_beta", 0.0)
+    sampler += f", the scripted expert acting on {100 * beta:g}% of the steps" if beta else ""
     lines = [
         f"{what}, gate {result['gate']}{sampler}, {eps} episodes",
         "",

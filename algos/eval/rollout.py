@@ -230,6 +230,7 @@ def run_episodes(
     workers: int = 1,
     parallel: bool = False,
     max_steps: int = 0,
+    expert_beta: float = 0.0,
     on_episode: EpisodeCallback | None = None,
 ) -> list[tuple[dict, dict]]:
     """Rolls out one episode per seed of ``task``/``variant``: ``[(record, trace), ...]`` in finishing order.
@@ -240,14 +241,22 @@ def run_episodes(
         workers: envs run side by side (batch width of the policy call).
         parallel: ``ParallelEnv`` workers instead of in-process envs (only when ``workers > 1``).
         max_steps: control-step limit of an episode (0 = the task's).
+        expert_beta: probability that a replanning step executes the scripted expert's chunk instead of
+            the policy's (DAgger's ``beta``; the env's ``expert_relabel``). At 1 the expert does all the
+            acting, while the policy still decides and generates its Semantic State at every tick: its
+            semantic accuracy is then measured on the expert's states, without its own acting errors.
         on_episode: called with ``(record, trace)`` as each episode ends.
     """
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
+    if not 0.0 <= expert_beta <= 1.0:
+        raise ValueError(f"expert_beta must be in [0, 1], got {expert_beta}")
     if not seeds:
         return []
     n = min(workers, len(seeds))
     kwargs = env_kwargs(policy, variant, max_steps)
+    if expert_beta > 0:
+        kwargs.update(expert_relabel=True, beta=float(expert_beta))
     slots = _ParallelSlots(task, n, kwargs) if parallel and n > 1 else _SerialSlots(task, n, kwargs)
     pending, running, results = deque(seeds), {}, []
     state_keys: list | None = None
