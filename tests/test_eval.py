@@ -258,6 +258,16 @@ def test_expert_beta_1_lets_the_scripted_expert_act_and_keys_its_own_cache(check
     assert "the scripted expert acting on 100% of the steps" in (tmp_path / "out" / "metrics.md").read_text()
 
 
+def test_replan_interval_sets_the_ticks_and_keys_its_own_cache(checkpoint, tmp_path):
+    every10 = evaluate(_cfg(checkpoint, tmp_path, episodes=1), progress=False)
+    every5 = evaluate(_cfg(checkpoint, tmp_path, episodes=1, replan_interval=5), progress=False)
+    assert every10["episodes"][0]["ticks"] == [0, 10, 20]
+    assert every5["timing"]["episodes_run"] == 1 and every5["episodes"][0]["ticks"] == [0, 5, 10, 15, 20, 25]
+    assert "replanning every 5 control steps" in (tmp_path / "out" / "metrics.md").read_text()
+    same = evaluate(_cfg(checkpoint, tmp_path, episodes=1, replan_interval=10), progress=False)
+    assert same["episodes"][0]["ticks"] == [0, 10, 20]  # the checkpoint's own interval, given explicitly
+
+
 def test_records_with_one_worker_depend_only_on_their_seed(checkpoint):
     policy = load_policy(checkpoint, gate="sync")
     both = {r["seed"]: (r, t) for r, t in run_episodes(policy, TASK, "std", SEEDS[:2], max_steps=SHORT)}
@@ -335,6 +345,8 @@ def test_cli_evaluate_prints_the_table(checkpoint, tmp_path, capsys):
         ("variants=[hard]", "has no variant 'hard'"),
         ("noise_scale=-1", "noise_scale must be >= 0"),
         ("expert_beta=1.5", "expert_beta must be in [0, 1]"),
+        ("replan_interval=-1", "replan_interval must be >= 0"),
+        ("replan_interval=26", "replan_interval=26 exceeds the chunk length 25"),
     ],
 )
 def test_cli_evaluate_bad_input_names_the_problem(checkpoint, tmp_path, capsys, override, message):

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import time
 import warnings
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import torch
@@ -52,6 +52,9 @@ class EvalConfig:
         policy's (0 = the policy acts, the evaluation proper). At 1 the expert acts and the policy only
         keeps its Semantic State, which measures the semantic side on the expert's states (a diagnostic:
         SR is then the expert's). Part of the cache key when not 0.
+    replan_interval: control steps executed per replanning step (0 = the checkpoint's, which its decision
+        labels and training assumed; the paper executes 10 of 25). Another value is part of the policy's
+        spec and so of the cache key.
     threads: torch threads during the run (0 = torch's default; on a shared 2-core machine more than one
         thread oversubscribes the cores and slows the policy many times over).
     """
@@ -74,6 +77,7 @@ class EvalConfig:
     device: str = "cpu"
     noise_scale: float = 1.0
     expert_beta: float = 0.0
+    replan_interval: int = 0
     threads: int = 1
 
 
@@ -259,6 +263,8 @@ def _check_config(cfg: EvalConfig) -> Path:
         raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
     if not 0.0 <= cfg.expert_beta <= 1.0:
         raise ValueError(f"expert_beta must be in [0, 1], got {cfg.expert_beta}")
+    if cfg.replan_interval < 0:
+        raise ValueError(f"replan_interval must be >= 0 (0 = the checkpoint's), got {cfg.replan_interval}")
     if cfg.max_steps < 0 or cfg.video_episodes < 0 or cfg.threads < 0:
         raise ValueError(
             f"max_steps, video_episodes and threads must be >= 0, got {cfg.max_steps}, {cfg.video_episodes}, "
@@ -287,9 +293,15 @@ def evaluate(cfg: EvalConfig, progress: bool = True) -> dict:
     tasks = list(cfg.tasks) or list(meta.get("extra", {}).get("tasks") or []) or list_tasks()
     check_tasks(tasks, list(cfg.variants))
     policy = load_policy(folder, gate=cfg.gate, device=cfg.device, noise_scale=cfg.noise_scale)
+    if cfg.replan_interval:
+        spec = policy.policy_spec
+        if cfg.replan_interval > spec.horizon:
+            raise ValueError(f"replan_interval={cfg.replan_interval} exceeds the chunk length {spec.horizon}")
+        policy.policy_spec = replace(spec, replan_interval=cfg.replan_interval)
     seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
     tag = policy.gate.spec + (f"_noise{cfg.noise_scale:g}" if cfg.noise_scale != 1.0 else "")
     tag += f"_expert{cfg.expert_beta:g}" if cfg.expert_beta else ""
+    tag += f"_every{cfg.replan_interval}" if cfg.replan_interval else ""
     out = Path(cfg.out) if cfg.out else default_out(folder, tag)
     threads = torch.get_num_threads()
     if cfg.threads:

@@ -53,6 +53,8 @@ def format_table(result: dict) -> str:
     sampler = f", sampler noise x{noise:g}" if noise != 1.0 else ""
     beta = result.get("config", {}).get("expert_beta", 0.0)
     sampler += f", the scripted expert acting on {100 * beta:g}% of the steps" if beta else ""
+    every = result.get("config", {}).get("replan_interval", 0)
+    sampler += f", replanning every {every} control steps" if every else ""
     lines = [
         f"{what}, gate {result['gate']}{sampler}, {eps} episodes",
         "",
