@@ -7,8 +7,9 @@ metrics (action MSE, reverse KL, decision precision / recall / F1, subtask match
 each split; ``train`` against ``val`` shows the gap.
 
 A subtask match near 1 on ``train`` and well below it on ``val`` means memorisation: the planner
-reproduces its training episodes but not new ones. A gap that remains on ``val`` while closed-loop
-semantic accuracy (``cogwam-rl evaluate``) is lower still points to the states the policy itself visits.
+reproduces its training episodes but not new ones. A ``val`` match well above the closed-loop semantic
+accuracy of ``cogwam-rl evaluate`` points instead to the states the policy itself visits; ``cogwam-rl
+evaluate expert_beta=1`` measures the same gate on the expert's states.
 """
 
 from __future__ import annotations
