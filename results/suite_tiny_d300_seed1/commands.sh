@@ -56,3 +56,5 @@ cogwam-rl --no-progress validate checkpoint=results/suite_tiny_d300_dart02/check
   out=results/suite_tiny_d300_dart02/validation
 cogwam-rl --no-progress validate checkpoint=results/suite_tiny_long/checkpoint \
   data=[data/demos-all-std-100-noise0.1] threads=1 out=results/suite_tiny_long/validation
+cogwam-rl --no-progress validate checkpoint=results/quickstart/cogwam/checkpoint \
+  data=[data/demos-sequence_press-std-100-noise0.1] threads=2 out=results/quickstart/validation
