@@ -14,7 +14,8 @@ evaluate expert_beta=1`` measures the same gate on the expert's states.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+import json
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import torch
@@ -81,15 +82,14 @@ def _folders(cfg: ValidateConfig, meta: dict) -> list[Path]:
 
 
 def _dataset(folders: list[Path], split: str, task: str, vocab_hash: str) -> DemoDataset:
-    parts = []
-    for folder in folders:
-        try:
-            parts.append(DemoDataset(folder, split, tasks=[task], allow_update_share=True))
-        except ValueError as err:
-            if "holds no episodes of" not in str(err):
-                raise
-    if not parts:
+    from cogwam_rl.envs.demos import check_demo_versions
+
+    holding = [f for f in folders if task in _recorded_tasks(f)]
+    if not holding:
         raise ValueError(f"no episodes of {task!r} in {', '.join(map(str, folders))}")
+    for folder in holding:
+        check_demo_versions(folder, [task])  # stale task versions are refused, as in pretraining
+    parts = [DemoDataset(f, split, tasks=[task], allow_update_share=True) for f in holding]
     for part in parts:
         if part.tokenizer.hash != vocab_hash:
             raise ValueError(
@@ -97,6 +97,12 @@ def _dataset(folders: list[Path], split: str, task: str, vocab_hash: str) -> Dem
                 f"({part.tokenizer.hash[:12]} vs {vocab_hash[:12]}); its token ids would be misread"
             )
     return DemoDataset.concat(parts)
+
+
+def _recorded_tasks(folder: Path) -> set[str]:
+    """The tasks a dataset folder holds episodes of (from its ``metadata.json`` shards)."""
+    meta = json.loads((folder / "metadata.json").read_text())
+    return {shard["task"] for shard in meta.get("shards", [])}
 
 
 def validate_checkpoint(cfg: ValidateConfig, progress: bool = True) -> dict:
@@ -110,31 +116,26 @@ def validate_checkpoint(cfg: ValidateConfig, progress: bool = True) -> dict:
         ValueError / FileNotFoundError: a bad config value, a missing checkpoint or dataset, a task the
         data lacks, or data with another vocabulary than the checkpoint.
     """
-    from cogwam_rl.checkpoint import load_checkpoint
+    from cogwam_rl.checkpoint import META, resolve
     from cogwam_rl.policy import load_policy
 
     _check(cfg)
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
-    _, _, spec, _, meta = load_checkpoint(cfg.checkpoint)
+    meta = json.loads((resolve(cfg.checkpoint) / META).read_text())
     folders = _folders(cfg, meta)
     tasks = list(cfg.tasks) or list(meta.get("extra", {}).get("tasks", []))
     if not tasks:
         raise ValueError(f"{cfg.checkpoint} does not record its tasks; pass tasks=[...]")
-    model = load_policy(cfg.checkpoint).model
-    vcfg = ValidationConfig(
-        frames=cfg.frames,
-        samples=cfg.samples,
-        sigma=cfg.sigma,
-        decision_points=cfg.decision_points,
-        generations=cfg.generations,
-        batch_size=cfg.batch_size,
-    )
+    policy = load_policy(cfg.checkpoint)
+    model, vocab_hash = policy.model, policy.policy_spec.vocab_hash
+    shared = {f.name for f in fields(ValidationConfig)} & set(asdict(cfg))  # the budgets, not ``every``
+    vcfg = ValidationConfig(**{name: getattr(cfg, name) for name in shared})
     rows = []
     bar = progress_bar(progress, len(tasks) * len(cfg.splits), "validate", unit="set")
     for task in tasks:
         for split in cfg.splits:
-            data = _dataset(folders, split, task, spec.vocab_hash)
+            data = _dataset(folders, split, task, vocab_hash)
             row = {"task": task, "split": split, "frames": len(data)}
             row["update_points"] = int(len(data.pools["update"]))
             row.update(validate(model, data, vcfg, seed=cfg.seed))

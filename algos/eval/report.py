@@ -49,14 +49,14 @@ def format_table(result: dict) -> str:
     names = list(groups)
     what = result.get("checkpoint") or "in-memory policy"
     eps = result["metrics"]["overall"].get("episodes", 0)
-    noise = result.get("config", {}).get("noise_scale", 1.0)
-    sampler = f", sampler noise x{noise:g}" if noise != 1.0 else ""
-    beta = result.get("config", {}).get("expert_beta", 0.0)
-    sampler += f", the scripted expert acting on {100 * beta:g}% of the steps" if beta else ""
-    every = result.get("config", {}).get("replan_interval", 0)
-    sampler += f", replanning every {every} control steps" if every else ""
+    cfg = result.get("config", {})
+    noise, beta = cfg.get("noise_scale", 1.0), cfg.get("expert_beta", 0.0)
+    every = cfg.get("replan_interval", 0)
+    conditions = f", sampler noise x{noise:g}" if noise != 1.0 else ""  # anything but the defaults
+    conditions += f", the scripted expert acting on {100 * beta:g}% of the steps" if beta else ""
+    conditions += f", replanning every {every} control steps" if every else ""
     lines = [
-        f"{what}, gate {result['gate']}{sampler}, {eps} episodes",
+        f"{what}, gate {result['gate']}{conditions}, {eps} episodes",
         "",
         COLUMNS.format(first="task"),
         "|---|---|---|---|---|---|---|---|---|",
