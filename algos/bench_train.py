@@ -19,6 +19,7 @@ from cogwam_rl.atomic import write_json_atomic
 from cogwam_rl.attention import IMPLS, use_attention
 from cogwam_rl.config import compose
 from cogwam_rl.dataset import BatchSpec
+from cogwam_rl.device import resolve_device
 from cogwam_rl.envs.bench import machine_info
 
 from .bc.config import PretrainConfig
@@ -38,6 +39,8 @@ class BenchTrainConfig:
     blocks / steps_per_block: timed blocks per implementation and rho, and steps in each.
     warmup: untimed steps per implementation before the first block.
     threads: torch threads (the results runs: 1, one run per core).
+    device: where the models train (``cpu``, ``cuda``, ``cuda:<i>``, ``mps``); every step ends in a host
+        read of its losses, so the wall-clock timing covers the device's work.
     seed: model, optimiser and batch seed.
     out: JSON file ('' = do not write).
     """
@@ -53,6 +56,7 @@ class BenchTrainConfig:
     steps_per_block: int = 5
     warmup: int = 3
     threads: int = 1
+    device: str = "cpu"
     seed: int = 0
     out: str = "results/bench_train.json"
 
@@ -65,6 +69,7 @@ def _check(cfg: BenchTrainConfig) -> None:
         raise ValueError("blocks and steps_per_block must be >= 1 and warmup >= 0")
     if any(not 0.0 <= r <= 1.0 for r in cfg.rhos) or not cfg.rhos:
         raise ValueError(f"rhos must be a non-empty list of shares in [0, 1]; got {cfg.rhos}")
+    resolve_device(cfg.device)
 
 
 def bench_train(cfg: BenchTrainConfig, progress: bool = True) -> dict:
@@ -76,14 +81,18 @@ def bench_train(cfg: BenchTrainConfig, progress: bool = True) -> dict:
     overrides += [f"tasks=[{','.join(cfg.tasks)}]", f"data=[{','.join(cfg.data)}]", "steps=1000000"]
     pcfg = compose("pretrain", overrides, PretrainConfig)
     train_ds, _, folders = load_data(pcfg, progress)
-    result = {"config": asdict(cfg), "machine": machine_info(), "data": [str(f) for f in folders]}
+    device = resolve_device(cfg.device)
+    machine = machine_info()
+    if device.type == "cuda":
+        machine["gpu"] = torch.cuda.get_device_name(device)
+    result = {"config": asdict(cfg), "machine": machine, "data": [str(f) for f in folders]}
     result["frames"], result["rho"] = len(train_ds), {}
     for rho in cfg.rhos:
         pcfg.rho = [[0.0, rho], [1.0, rho]]  # constant share for the whole measurement
         runs = {}
         for impl in cfg.impls:
             torch.manual_seed(cfg.seed)
-            model = build_model(pcfg, train_ds)
+            model = build_model(pcfg, train_ds).to(device)
             model.train()
             spec = BatchSpec(
                 horizon=model.cfg.horizon,
@@ -139,7 +148,9 @@ def format_table(result: dict) -> str:
     c, m = result["config"], result["machine"]
     impls, ref = c["impls"], c["impls"][0]
     lines = [
-        f"Machine: {m['processor']}, {m['cpus']} CPUs, {c['threads']} torch thread(s); `{c['model']}` "
+        f"Machine: {m['processor']}, {m['cpus']} CPUs, {c['threads']} torch thread(s)"
+        + (f", {m['gpu']}" if "gpu" in m else "")
+        + f"; `{c['model']}` "
         f"({result['parameters']:,} parameters), batch {c['batch_size']}, {result['frames']} frames; "
         f"median of {c['blocks']} blocks of {c['steps_per_block']} steps",
         "",

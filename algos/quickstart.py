@@ -21,6 +21,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from cogwam_rl.atomic import write_bytes_atomic, write_json_atomic, write_text_atomic
+from cogwam_rl.device import resolve_device
 from cogwam_rl.policy import load_model_config, load_policy
 from cogwam_rl.seeds import seed_for
 
@@ -52,6 +53,7 @@ class QuickstartConfig:
     video: write one video (and timeline) of the first episode under ``event``.
     max_steps: control-step limit of evaluation episodes (0 = the task's own limit).
     threads: torch threads (0 = torch's default).
+    device: where both models train and run in evaluation (``cpu``, ``cuda``, ``cuda:<i>``, ``mps``).
     parallel_train: train the two models side by side, one process and one thread each.
     parallel_eval: evaluate in single-thread processes (the baseline as soon as its training ends,
         while CogWAM still trains; then CogWAM's gates split over two). They fill the episode cache
@@ -75,6 +77,7 @@ class QuickstartConfig:
     video: bool = True
     max_steps: int = 0
     threads: int = 0
+    device: str = "cpu"
     parallel_train: bool = True
     parallel_eval: bool = True
 
@@ -91,6 +94,7 @@ def _pretrain_config(cfg: QuickstartConfig, name: str, **model_overrides) -> Pre
         optim=replace(OptimConfig(), lr_planner=cfg.lr, lr_queries=cfg.lr, lr_world_action=cfg.lr),
         out=str(out),
         threads=cfg.threads,
+        device=cfg.device,
         checkpoint_every=max(100, cfg.steps // 5),
         # three held-out validations (7 s each for tiny) instead of one per 500 steps; they draw from
         # their own generator: a fresh clone trained the weights of results/quickstart bit for bit
@@ -130,7 +134,7 @@ def _evaluate(job: _EvalJob, cfg: QuickstartConfig, progress: bool) -> dict:
     """``evaluate_policy`` of ``job`` with the quickstart's seeds and cache: the one call that the report
     and the processes filling the cache share, so that both key the same cache entries."""
     seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
-    policy = load_policy(Path(job.run), gate=job.gate, noise_scale=cfg.noise_scale)
+    policy = load_policy(Path(job.run), gate=job.gate, device=cfg.device, noise_scale=cfg.noise_scale)
     return evaluate_policy(
         policy,
         cfg.tasks,
@@ -241,6 +245,7 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
         raise ValueError("gates must name at least one gate")
     if not cfg.noise_scale >= 0.0:
         raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
+    resolve_device(cfg.device)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

@@ -10,5 +10,6 @@ blocks: 8            # timed blocks per implementation and rho, implementations 
 steps_per_block: 5
 warmup: 3
 threads: 1
+device: cpu            # cpu | cuda | cuda:<i> | mps
 seed: 0
 out: results/bench_train.json

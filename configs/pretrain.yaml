@@ -47,3 +47,4 @@ out: ""                  # default runs/<name>
 resume: false
 seed: 0
 threads: 0
+device: cpu              # cpu | cuda | cuda:<i> | mps (random draws stay on the CPU: same run on any device)

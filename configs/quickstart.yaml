@@ -16,5 +16,6 @@ workers: 10
 video: true
 max_steps: 0           # evaluation episode limit (0 = the task's own)
 threads: 0
+device: cpu            # cpu | cuda | cuda:<i> | mps (both trainings and the evaluations)
 parallel_train: true   # the two models side by side, one core each
 parallel_eval: true    # evaluations in single-thread processes (the baseline while CogWAM still trains)

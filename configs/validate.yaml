@@ -12,4 +12,5 @@ generations: 200        # UPDATE points decoded greedily for the subtask match
 batch_size: 64
 seed: 0
 threads: 0
+device: cpu             # cpu | cuda | cuda:<i> | mps
 out: ""                 # folder for validation.json and validation.md ("" = print only)

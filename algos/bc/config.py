@@ -70,6 +70,9 @@ class PretrainConfig:
     resume: continue the run in ``out`` from its last complete checkpoint.
     seed: initialisation, batch and noise seed.
     threads: torch threads (0 = torch's default).
+    device: where the model trains (``cpu``, ``cuda``, ``cuda:<i>``, ``mps``); the batches and every random
+        draw are made on the CPU as on any device (:mod:`cogwam_rl.device`), and a run may resume on
+        another device.
     """
 
     name: str = "pretrain"
@@ -96,3 +99,4 @@ class PretrainConfig:
     resume: bool = False
     seed: int = 0
     threads: int = 0
+    device: str = "cpu"

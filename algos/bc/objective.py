@@ -74,17 +74,19 @@ def physical_losses(
     h_world, h_act = model.planner.queries(semantic_cache(model, ctx, batch))
     b = z.shape[0]
     actions = model.normalize_action(batch.get(keys.ACTION))  # flow matching on normalised chunks
-    eps_a = torch.randn(actions.shape, generator=generator)
+    # noise and flow times come from the CPU generator whatever the device (cogwam_rl.device)
+    dev = actions.device
+    eps_a = torch.randn(actions.shape, generator=generator).to(dev)
     tau_a = sample_train_tau(
         b, shift=model.cfg.fm_shift, num_train_timesteps=model.cfg.fm_train_timesteps, generator=generator
-    )
+    ).to(dev)
     world_kwargs = {}
     if model.cfg.world:
         future = model.teacher(_future_observation(model, batch))
-        eps_w = torch.randn(future.shape, generator=generator)
+        eps_w = torch.randn(future.shape, generator=generator).to(dev)
         tau_w = sample_train_tau(
             b, shift=model.cfg.fm_shift, num_train_timesteps=model.cfg.fm_train_timesteps, generator=generator
-        )
+        ).to(dev)
         world_kwargs = dict(world_cond=h_world, world_tokens=interpolate(future, eps_w, tau_w), tau_w=tau_w)
     v_world, v_act = model.mot(
         z, h_act, interpolate(actions, eps_a, tau_a), tau_a, context_mask=z_mask, **world_kwargs
@@ -115,7 +117,7 @@ def semantic_losses(
     logits, _ = model.planner.decide(cache)
     target, valid = batch.get(("target", "decision")), batch.get(("target", "valid"))
     decision = F.cross_entropy(logits[valid], target[valid]) if valid.any() else logits.sum() * 0.0
-    rows = generation_mask(target, cfg.gen_on_keep, generator)
+    rows = generation_mask(target.cpu(), cfg.gen_on_keep, generator).to(target.device)
     if rows.any():
         sub = cache.select(rows)
         gen_ids, gen_len = (

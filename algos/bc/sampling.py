@@ -22,6 +22,7 @@ from tensordict import TensorDictBase
 
 from cogwam_rl import keys
 from cogwam_rl.dataset import DemoDataset
+from cogwam_rl.device import module_device
 from cogwam_rl.policy import CogWAMModel
 from cogwam_rl.semantic_state import apply_generations
 
@@ -47,27 +48,29 @@ def predicted_states(
     was_training = model.training
     model.eval()
     try:
-        sem = data.semantic_at(idx)
+        sem = data.semantic_at(idx)  # on the CPU; the model's inputs go to its device
         prev = tuple(sem.get(k) for k in SEM_ORDER)  # full width, as the policy carries it
-        _, _, ctx = encode_inputs(model, trim_padding(sem.clone()))
-        cache = semantic_cache(model, ctx, trim_padding(sem.clone()))
+        inputs = trim_padding(sem.clone()).to(module_device(model))
+        _, _, ctx = encode_inputs(model, inputs)
+        cache = semantic_cache(model, ctx, inputs)
         logits, _ = model.planner.decide(cache)
-        update = torch.softmax(logits.float(), -1)[:, 1] >= model.cfg.decision_threshold
+        update = (torch.softmax(logits.float(), -1)[:, 1] >= model.cfg.decision_threshold).cpu()
         rows = torch.nonzero(update).squeeze(-1)
         if len(rows) == 0:
             new, fail = tuple(x.clone() for x in prev), torch.zeros(len(idx))
         else:
+            dev = logits.device
             if mode == "greedy":
-                ids, lens = model.planner.generate(cache, rows=update)
+                ids, lens = model.planner.generate(cache, rows=update.to(dev))
             else:
-                target = sem.get(("target", "generation"))[rows]
-                t_len = sem.get(("target", "generation_len"))[rows]
+                target = sem.get(("target", "generation"))[rows].to(dev)
+                t_len = sem.get(("target", "generation_len"))[rows].to(dev)
                 out = model.planner.teacher_forced_logits(cache.select(update), target, t_len)
                 pred = out.argmax(-1)
-                beyond = torch.arange(pred.shape[1])[None] > t_len[:, None]
+                beyond = torch.arange(pred.shape[1], device=pred.device)[None] > t_len[:, None]
                 pred = pred.masked_fill(beyond, model.planner.pad_id)
                 ids, lens = _cut_at_eos(pred, model.planner.eos_id, model.planner.pad_id)
-            new, _, _, fail = apply_generations(data.tokenizer, rows, ids, lens, prev)
+            new, _, _, fail = apply_generations(data.tokenizer, rows, ids.cpu(), lens.cpu(), prev)
     finally:
         model.train(was_training)
     true_sub = data.td.get(("text", "subtask"))[idx]

@@ -31,6 +31,7 @@ from cogwam_rl.atomic import write_text_atomic
 from cogwam_rl.checkpoint import load_extra, save_checkpoint
 from cogwam_rl.config import to_yaml
 from cogwam_rl.dataset import BatchSpec, DemoDataset
+from cogwam_rl.device import module_device, resolve_device
 from cogwam_rl.policy import CogWAMModel
 from cogwam_rl.spec import PolicySpec
 
@@ -226,8 +227,9 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     existing = complete_checkpoints(out)
     if existing and not cfg.resume:
         raise ValueError(f"{out} already holds a run; pass resume=true to continue it or choose another out=")
+    device = resolve_device(cfg.device)
     train_ds, val_ds, folders = load_data(cfg, progress)
-    model = build_model(cfg, train_ds)
+    model = build_model(cfg, train_ds).to(device)
     opt = make_optimizer(model, cfg)
     g = torch.Generator().manual_seed(cfg.seed)
     start = 0
@@ -248,7 +250,7 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     n_params = model.num_parameters()
     print(
         f"pretrain: {len(train_ds)} frames of {', '.join(train_ds.tasks)}; "
-        f"{n_params['trainable']:,} parameters"
+        f"{n_params['trainable']:,} parameters on {device}"
     )
     bar = progress_bar(progress, cfg.steps, f"pretrain {cfg.name}", initial=start, unit="step")
     t0, last_val = time.perf_counter(), {}
@@ -307,14 +309,15 @@ def train_step(
         The step's log row: ``step`` (= ``step + 1``), the loss parts, ``grad_norm``, ``lr``, ``rho`` and the
         scheduled-sampling statistics.
     """
-    # batches: physical frames + boundary-aware semantic points
+    # batches: physical frames + boundary-aware semantic points (drawn on the CPU, then moved)
     lr = set_lr(opt, cfg, step)
+    device = module_device(model)
     physical = data.physical_batch(cfg.batch_size, spec, generator=generator)
-    semantic = trim_padding(data.semantic_batch(spec, generator=generator))
+    semantic = trim_padding(data.semantic_batch(spec, generator=generator)).to(device)
     # scheduled sampling: a share rho_k conditioned on the planner's own state
     rho = rho_at(step / cfg.steps, cfg.rho) if model.cfg.semantic else 0.0
     ss = condition_on_predictions(model, data, physical, rho, generator, cfg.ss_mode)
-    trim_padding(physical)
+    physical = trim_padding(physical).to(device)
     # update
     loss, parts = total_loss(model, physical, semantic, cfg.objective, generator)
     opt.zero_grad(set_to_none=True)
@@ -334,6 +337,7 @@ def _check_config(cfg: PretrainConfig) -> None:
     if cfg.checkpoint_every < 1 or cfg.log_every < 1:
         raise ValueError("checkpoint_every and log_every must be >= 1")
     check_points(cfg.rho)
+    resolve_device(cfg.device)
 
 
 def _resume(folder: Path, model, opt, g, cfg: PretrainConfig) -> int:

@@ -20,6 +20,7 @@ import torch
 
 from cogwam_rl import keys
 from cogwam_rl.dataset import BatchSpec, DemoDataset
+from cogwam_rl.device import module_device
 from cogwam_rl.flow_matching import euler_sample
 from cogwam_rl.labels import normalize, parse_generation
 from cogwam_rl.policy import CogWAMModel
@@ -107,14 +108,14 @@ def validate(model: CogWAMModel, data: DemoDataset, cfg: ValidationConfig, seed:
 
 
 def _action_metrics(model, data, cfg: ValidationConfig, g) -> dict[str, float]:
-    spec = BatchSpec(horizon=model.cfg.horizon)
+    spec, dev = BatchSpec(horizon=model.cfg.horizon), module_device(model)
     se, n, kls = 0.0, 0, []
     for start in range(0, cfg.frames, cfg.batch_size):
         b = min(cfg.batch_size, cfg.frames - start)
-        batch = data.physical_batch(b, spec, generator=g)
+        batch = data.physical_batch(b, spec, generator=g).to(dev)  # drawn on the CPU (cogwam_rl.device)
         target, real = batch.get(keys.ACTION), ~batch.get("action_is_pad")
         rep = batch.expand(cfg.samples, b).reshape(-1)
-        noise = torch.randn((cfg.samples * b, *target.shape[1:]), generator=g)
+        noise = torch.randn((cfg.samples * b, *target.shape[1:]), generator=g).to(dev)
         draws = sample_chunks(model, rep, noise).reshape(cfg.samples, *target.shape)
         err = ((draws[0] - target) ** 2).mean(-1)
         se, n = se + float(err[real].sum()), n + int(real.sum())
@@ -126,22 +127,25 @@ def _semantic_metrics(model, data: DemoDataset, cfg: ValidationConfig, g) -> dic
     dps = data.decision_points[data.valid[data.decision_points]]
     if len(dps) > cfg.decision_points:
         dps = dps[torch.randperm(len(dps), generator=g)[: cfg.decision_points]]
+    dev = module_device(model)
     preds, targets = [], []
     for chunk in dps.split(cfg.batch_size):
         sem = data.semantic_at(chunk)
+        targets.append(sem.get(("target", "decision")))
+        sem = sem.to(dev)
         _, _, ctx = encode_inputs(model, sem)
         logits, _ = model.planner.decide(semantic_cache(model, ctx, sem))
-        preds.append((torch.softmax(logits, -1)[:, 1] >= model.cfg.decision_threshold).long())
-        targets.append(sem.get(("target", "decision")))
+        preds.append((torch.softmax(logits, -1)[:, 1] >= model.cfg.decision_threshold).long().cpu())
     out = decision_scores(torch.cat(preds), torch.cat(targets))
     ups = data.pools["update"]
     if len(ups) > cfg.generations:
         ups = ups[torch.randperm(len(ups), generator=g)[: cfg.generations]]
     match = fail = 0
     for chunk in ups.split(cfg.batch_size):
-        sem = data.semantic_at(chunk)
+        sem = data.semantic_at(chunk).to(dev)
         _, _, ctx = encode_inputs(model, sem)
         ids, _ = model.planner.generate(semantic_cache(model, ctx, sem))
+        ids = ids.cpu()
         for j, i in enumerate(chunk.tolist()):
             parsed = parse_generation(data.tokenizer.decode(ids[j].tolist()))
             true_sub = data._text(("text", "subtask"), i)

@@ -22,6 +22,7 @@ import torch
 
 from cogwam_rl.atomic import write_json_atomic, write_text_atomic
 from cogwam_rl.dataset import DemoDataset
+from cogwam_rl.device import resolve_device
 
 from ..runlog import progress_bar
 from .validate import ValidationConfig, validate
@@ -40,6 +41,8 @@ class ValidateConfig:
         :class:`~cogwam_rl.algos.bc.validate.ValidationConfig`. Each (task, split) gets these budgets.
     seed: frames, decision points and noise drawn with this seed (the same for every task and split).
     threads: torch threads (0 = torch's default).
+    device: where the model runs (``cpu``, ``cuda``, ``cuda:<i>``, ``mps``); the draws stay on the CPU, so
+        the frames and noise are the same on any device.
     out: folder for ``validation.json`` and ``validation.md`` ("" = print only).
     """
 
@@ -55,6 +58,7 @@ class ValidateConfig:
     batch_size: int = 64
     seed: int = 0
     threads: int = 0
+    device: str = "cpu"
     out: str = ""
 
 
@@ -66,6 +70,7 @@ def _check(cfg: ValidateConfig) -> None:
         raise ValueError(f"splits must be a non-empty subset of {list(SPLITS)}, got {cfg.splits}")
     if min(cfg.frames, cfg.decision_points, cfg.generations, cfg.batch_size) < 1 or cfg.samples < 2:
         raise ValueError("frames, decision_points, generations and batch_size must be >= 1, samples >= 2")
+    resolve_device(cfg.device)
 
 
 def _folders(cfg: ValidateConfig, meta: dict) -> list[Path]:
@@ -127,7 +132,7 @@ def validate_checkpoint(cfg: ValidateConfig, progress: bool = True) -> dict:
     tasks = list(cfg.tasks) or list(meta.get("extra", {}).get("tasks", []))
     if not tasks:
         raise ValueError(f"{cfg.checkpoint} does not record its tasks; pass tasks=[...]")
-    policy = load_policy(cfg.checkpoint)
+    policy = load_policy(cfg.checkpoint, device=resolve_device(cfg.device))
     model, vocab_hash = policy.model, policy.policy_spec.vocab_hash
     shared = {f.name for f in fields(ValidationConfig)} & set(asdict(cfg))  # the budgets, not ``every``
     vcfg = ValidationConfig(**{name: getattr(cfg, name) for name in shared})

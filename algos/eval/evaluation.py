@@ -13,6 +13,7 @@ import torch
 from tqdm import tqdm
 
 from cogwam_rl.checkpoint import META, resolve
+from cogwam_rl.device import resolve_device
 from cogwam_rl.envs import list_tasks, task_variants
 from cogwam_rl.envs.bench import machine_info
 from cogwam_rl.gates import parse_gate
@@ -251,6 +252,7 @@ def default_out(checkpoint: Path, gate: str) -> Path:
 def _check_config(cfg: EvalConfig) -> Path:
     if not cfg.checkpoint:
         raise ValueError("checkpoint= is required (a run folder or a checkpoint folder)")
+    resolve_device(cfg.device)
     try:
         folder = resolve(cfg.checkpoint)
     except FileNotFoundError as err:
