@@ -9,6 +9,7 @@ import warnings
 
 import numpy as np
 import pytest
+import torch
 
 from cogwam_rl.algos.eval import (
     EvalConfig,
@@ -26,6 +27,7 @@ from cogwam_rl.algos.eval import (
     write_media,
 )
 from cogwam_rl.algos.eval import evaluation as evaluation_module
+from cogwam_rl.algos.eval.cache import EpisodeCache, device_tag
 from cogwam_rl.cli import main
 from cogwam_rl.envs.torchrl_env import make_torchrl_env
 from cogwam_rl.policy import load_policy, make_policy, save_policy
@@ -242,6 +244,15 @@ def test_noise_scale_is_recorded_and_keys_its_own_cache(checkpoint, tmp_path):
     assert "sampler noise x0" in (tmp_path / "out" / "metrics.md").read_text()
     again = evaluate(_cfg(checkpoint, tmp_path, episodes=1, noise_scale=0.0), progress=False)
     assert again["timing"]["episodes_cached"] == 1 and again["episodes"] == det["episodes"]
+
+
+def test_a_gpu_keys_its_own_cache_and_the_cpu_keeps_the_earlier_keys(tmp_path):
+    common = dict(model="m", gate="event", max_steps=0, workers=1)
+    before = EpisodeCache(tmp_path, **common)  # as keyed before devices entered the key
+    assert EpisodeCache(tmp_path, **common, device=device_tag(torch.device("cpu"))).key == before.key
+    gpu = EpisodeCache(tmp_path, **common, device="cuda:NVIDIA H100 80GB HBM3")
+    other = EpisodeCache(tmp_path, **common, device="cuda:NVIDIA A100-SXM4-40GB")
+    assert len({before.key, gpu.key, other.key}) == 3
 
 
 def test_expert_beta_1_lets_the_scripted_expert_act_and_keys_its_own_cache(checkpoint, tmp_path):

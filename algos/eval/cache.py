@@ -8,7 +8,8 @@ Layout::
 
 ``key`` hashes the policy's content (:func:`policy_fingerprint`: weights, model config, spec and
 vocabulary, so a checkpoint and the same policy in memory share entries), the gate spec, the step limit,
-the expert's share of the acting (when not 0),
+the expert's share of the acting (when not 0), the device when it is not the CPU (a GPU's numerics and
+latencies differ),
 the batch width (``workers``: batched records depend on their batch partners, see ``rollout``), the
 task versions (:func:`cogwam_rl.envs.task_versions`) and :data:`RECORD_FORMAT`, bumped whenever the
 record's fields or the rollout change.
@@ -46,6 +47,14 @@ def policy_fingerprint(policy) -> str:
     return h.hexdigest()
 
 
+def device_tag(device: torch.device) -> str:
+    """The device part of a cache key: ``"cpu"`` for any CPU, ``"<type>:<name>"`` for a CUDA GPU (its model),
+    the device type otherwise."""
+    if device.type == "cuda":
+        return f"cuda:{torch.cuda.get_device_name(device)}"
+    return device.type
+
+
 class EpisodeCache:
     """Records and traces of one evaluation condition (see the module docs).
 
@@ -56,6 +65,8 @@ class EpisodeCache:
         max_steps: step limit (0 = the task's).
         workers: batch width of the rollouts.
         expert_beta: share of steps the scripted expert acts (part of the key when not 0).
+        device: where the policy runs, e.g. ``"cuda:NVIDIA H100"`` (part of the key when not ``"cpu"``;
+            :func:`device_tag`).
     """
 
     def __init__(
@@ -67,6 +78,7 @@ class EpisodeCache:
         max_steps: int,
         workers: int,
         expert_beta: float = 0.0,
+        device: str = "cpu",
     ) -> None:
         self.fields = {
             "format": RECORD_FORMAT,
@@ -78,6 +90,8 @@ class EpisodeCache:
         }
         if expert_beta:  # the default leaves the keys of earlier runs as they were
             self.fields["expert_beta"] = float(expert_beta)
+        if device != "cpu":  # likewise
+            self.fields["device"] = device
         self.key = hashlib.sha256(json.dumps(self.fields, sort_keys=True).encode()).hexdigest()[:16]
         self.folder = Path(root) / self.key
 

@@ -20,7 +20,7 @@ from cogwam_rl.gates import parse_gate
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import SEED_RANGES, seed_for
 
-from .cache import EpisodeCache, policy_fingerprint
+from .cache import EpisodeCache, device_tag, policy_fingerprint
 from .metrics import summarize
 from .report import write_outputs
 from .rollout import run_episodes
@@ -139,6 +139,7 @@ def evaluate_policy(
     if cache:
         model_key = cache_key or policy_fingerprint(policy)
         limits = dict(max_steps=max_steps, workers=workers, expert_beta=expert_beta)
+        limits["device"] = device_tag(policy.device)
         store = EpisodeCache(cache, model=model_key, gate=policy.gate.cache_key, **limits)
     records: dict[tuple, dict] = {}
     traces: dict[str, dict] = {}
