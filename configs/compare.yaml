@@ -2,7 +2,8 @@
 evals: []          # evaluation folders of `cogwam-rl evaluate` (same tasks, variants and seeds)
 names: []          # a label per evaluation (default: folder names)
 baseline: ""       # default: the first
-metric: success    # success (SR) | ssr | score
+metric: success    # success (SR) | ssr | score | a numeric episode field (e.g. regen)
+solved_by_all: false  # only the episodes every evaluation solved (the gate's cost where acting works)
 n_boot: 10000
 seed: 0
 ci: 0.95

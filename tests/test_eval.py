@@ -388,3 +388,38 @@ def test_compare_command_tables_paired_differences(tmp_path):
         compare_evaluations(CompareConfig(evals=[a]))
     with pytest.raises(ValueError, match="no evaluation"):
         compare_evaluations(CompareConfig(evals=[a, str(tmp_path / "missing")]))
+
+
+def test_compare_solved_by_all_keeps_the_episodes_every_run_solved(tmp_path):
+    from cogwam_rl.algos.eval import summarize
+    from cogwam_rl.algos.eval.compare_runs import CompareConfig, compare_evaluations
+    from cogwam_rl.atomic import write_json_atomic
+
+    def save(name, outcomes, regens, unstable=()):
+        records = [
+            _record(seed=i, success=s, regen=g, unstable=i in unstable)
+            for i, (s, g) in enumerate(zip(outcomes, regens, strict=True))
+        ]
+        write_json_atomic(
+            tmp_path / name / "metrics.json", {"episodes": records, "metrics": summarize(records)}
+        )
+        return str(tmp_path / name)
+
+    # seed 0 solved by both; seed 1 only by oracle; seed 2 by both but unstable in event; seed 3 by neither
+    oracle = save("oracle", [True, True, True, False], [3, 3, 3, 2])
+    event = save("event", [True, False, True, False], [4, 9, 5, 9], unstable=(2,))
+    table, diffs = compare_evaluations(
+        CompareConfig(evals=[oracle, event], metric="regen", solved_by_all=True)
+    )
+    assert diffs["event"]["overall"]["n"] == 1 and diffs["event"]["overall"]["mean"] == pytest.approx(1.0)
+    assert "Only the 1 of 4 episodes that every run solved" in table
+    _, everything = compare_evaluations(CompareConfig(evals=[oracle, event], metric="regen"))
+    assert everything["event"]["overall"]["mean"] == pytest.approx(
+        (1 + 6 + 7) / 3
+    )  # unstable seed 2 left out
+    never = save("never", [False] * 4, [1] * 4)
+    with pytest.raises(ValueError, match="no episode is solved by every run"):
+        compare_evaluations(CompareConfig(evals=[oracle, never], solved_by_all=True))
+    other = save("other", [True], [1])
+    with pytest.raises(ValueError, match="the same"):
+        compare_evaluations(CompareConfig(evals=[oracle, other], solved_by_all=True))

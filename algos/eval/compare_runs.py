@@ -9,7 +9,7 @@ from pathlib import Path
 
 from cogwam_rl.atomic import write_json_atomic, write_text_atomic
 
-from .metrics import compare
+from .metrics import compare, summarize
 from .report import compare_table
 
 
@@ -19,7 +19,10 @@ class CompareConfig:
     evals: evaluation output folders (each with ``metrics.json``) or ``metrics.json`` files.
     names: a label per evaluation (default: the folder names).
     baseline: the label the others are compared with (default: the first).
-    metric: ``success`` (SR), ``ssr`` or ``score``.
+    metric: ``success`` (SR), ``ssr``, ``score``, or a numeric field of the episode records (e.g. ``regen``).
+    solved_by_all: compare on the (task, variant, seed) episodes that every evaluation solved (stable and
+        successful) only; each table row is then summarised over that subset. It separates what a gate
+        costs where the acting works from what failed rollouts add (README: regenerations).
     n_boot / seed / ci: the bootstrap.
     out: markdown file to write ('' = print only); a ``.json`` with the differences is written beside it.
     """
@@ -28,6 +31,7 @@ class CompareConfig:
     names: list[str] = field(default_factory=list)
     baseline: str = ""
     metric: str = "success"
+    solved_by_all: bool = False
     n_boot: int = 10000
     seed: int = 0
     ci: float = 0.95
@@ -55,10 +59,42 @@ def compare_evaluations(cfg: CompareConfig) -> tuple[str, dict]:
         raise ValueError(f"names must be one distinct label per evaluation, got {names} for {cfg.evals}")
     results = {n: load_evaluation(p) for n, p in zip(names, cfg.evals, strict=True)}
     baseline = cfg.baseline or names[0]
+    if baseline not in results:
+        raise ValueError(f"baseline {baseline!r} is not among the names: {', '.join(names)}")
+    note = ""
+    if cfg.solved_by_all:
+        results, kept, total = solved_by_all(results)
+        note = f"\n\nOnly the {kept} of {total} episodes that every run solved (`solved_by_all=true`)."
     kw = dict(metric=cfg.metric, n_boot=cfg.n_boot, seed=cfg.seed, ci=cfg.ci)
-    table = compare_table(results, baseline, **kw)
+    table = compare_table(results, baseline, **kw) + note
     diffs = {n: compare(r, results[baseline], **kw) for n, r in results.items() if n != baseline}
     if cfg.out:
         write_text_atomic(cfg.out, table + "\n")
         write_json_atomic(Path(cfg.out).with_suffix(".json"), {"baseline": baseline, "differences": diffs})
     return table, diffs
+
+
+def _episode_key(record: dict) -> tuple:
+    return record["task"], record["variant"], record["seed"]
+
+
+def solved_by_all(results: dict[str, dict]) -> tuple[dict[str, dict], int, int]:
+    """``(results restricted to the episodes every evaluation solved, kept, total)``: each result's
+    ``episodes`` filtered to those (task, variant, seed) keys and its ``metrics`` summarised over them.
+
+    Raises:
+        ValueError: when the evaluations do not hold the same episodes, or no episode is solved by all.
+    """
+    keys = [{_episode_key(r) for r in res["episodes"]} for res in results.values()]
+    if any(k != keys[0] for k in keys):
+        raise ValueError("solved_by_all needs evaluations of the same (task, variant, seed) episodes")
+    solved = set(keys[0])
+    for res in results.values():
+        solved &= {_episode_key(r) for r in res["episodes"] if r["success"] and not r["unstable"]}
+    if not solved:
+        raise ValueError(f"no episode is solved by every run of {', '.join(results)}")
+    out = {}
+    for name, res in results.items():
+        episodes = [r for r in res["episodes"] if _episode_key(r) in solved]
+        out[name] = {**res, "episodes": episodes, "metrics": summarize(episodes)}
+    return out, len(solved), len(keys[0])

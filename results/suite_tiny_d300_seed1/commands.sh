@@ -58,3 +58,10 @@ cogwam-rl --no-progress validate checkpoint=results/suite_tiny_long/checkpoint \
   data=[data/demos-all-std-100-noise0.1] threads=1 out=results/suite_tiny_long/validation
 cogwam-rl --no-progress validate checkpoint=results/quickstart/cogwam/checkpoint \
   data=[data/demos-sequence_press-std-100-noise0.1] threads=2 out=results/quickstart/validation
+# regenerations on the episodes that oracle, event and sync all solved (2026-12-17, from the records above)
+for run in suite_tiny_d300 suite_tiny_d300_seed1; do
+  R=results/$run/eval_noise0
+  cogwam-rl compare evals=[$R/oracle,$R/event,$R/sync] metric=regen solved_by_all=true \
+    out=results/$run/regen_solved_noise0.md
+  cogwam-rl compare evals=[$R/oracle,$R/event,$R/sync] metric=regen out=results/$run/regen_noise0.md
+done
