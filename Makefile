@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 TORCH_PIN := torch==2.14.1
 export MUJOCO_GL ?= egl
 
-.PHONY: install test test-all quickstart lint format bench gallery experts clean
+.PHONY: install test test-all test-gpu quickstart lint format bench gallery experts clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +27,13 @@ test: $(STAMP)
 
 test-all: $(STAMP)
 	$(PY) -m pytest -m ""
+
+# On a CUDA machine: the device tests (skipped elsewhere, so a missing GPU is an error here) and the
+# pretraining-step throughput of `small` on the GPU.
+test-gpu: $(STAMP)
+	$(PY) -c "import sys, torch; sys.exit(0 if torch.cuda.is_available() else 'test-gpu needs a CUDA GPU')"
+	$(PY) -m pytest -m "" tests/test_device.py
+	$(VENV)/bin/cogwam-rl bench train model=small device=cuda impls=[sdpa] blocks=4 out=runs/bench_train_gpu.json
 
 quickstart: $(STAMP)
 	$(VENV)/bin/cogwam-rl quickstart
