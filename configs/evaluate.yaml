@@ -18,4 +18,5 @@ device: cpu
 noise_scale: 1.0      # flow-matching start noise (1 = as trained, 0 = deterministic chunks)
 expert_beta: 0.0      # share of steps the scripted expert acts (1 = a diagnostic: the policy only keeps its state)
 replan_interval: 0    # control steps per replanning step (0 = the checkpoint's, the one it was trained for)
+flow_steps: 0         # Euler steps per action chunk (0 = the checkpoint's fm_inference_steps)
 threads: 1              # torch threads (0 = torch's default)

@@ -279,6 +279,28 @@ def test_replan_interval_sets_the_ticks_and_keys_its_own_cache(checkpoint, tmp_p
     assert same["episodes"][0]["ticks"] == [0, 10, 20]  # the checkpoint's own interval, given explicitly
 
 
+def test_flow_steps_sets_the_samplers_steps_and_keys_its_own_cache(checkpoint, tmp_path, monkeypatch):
+    import cogwam_rl.policy as policy_module
+
+    steps_used = []
+    real = policy_module.euler_sample
+
+    def spy(velocity, noise, *, steps, shift):
+        steps_used.append(steps)
+        return real(velocity, noise, steps=steps, shift=shift)
+
+    monkeypatch.setattr(policy_module, "euler_sample", spy)
+    own = load_policy(checkpoint).cfg.fm_inference_steps
+    evaluate(_cfg(checkpoint, tmp_path, episodes=1), progress=False)
+    assert set(steps_used) == {own}
+    steps_used.clear()
+    few = evaluate(_cfg(checkpoint, tmp_path, episodes=1, flow_steps=2), progress=False)
+    assert few["timing"]["episodes_run"] == 1 and set(steps_used) == {2}
+    assert "2 flow-matching steps per chunk" in (tmp_path / "out" / "metrics.md").read_text()
+    same = evaluate(_cfg(checkpoint, tmp_path, episodes=1, flow_steps=own), progress=False)
+    assert same["timing"]["episodes_cached"] == 1  # the checkpoint's own count, given explicitly
+
+
 def test_records_with_one_worker_depend_only_on_their_seed(checkpoint):
     policy = load_policy(checkpoint, gate="sync")
     both = {r["seed"]: (r, t) for r, t in run_episodes(policy, TASK, "std", SEEDS[:2], max_steps=SHORT)}
@@ -358,6 +380,7 @@ def test_cli_evaluate_prints_the_table(checkpoint, tmp_path, capsys):
         ("expert_beta=1.5", "expert_beta must be in [0, 1]"),
         ("replan_interval=-1", "replan_interval must be >= 0"),
         ("replan_interval=26", "replan_interval=26 exceeds the chunk length 25"),
+        ("flow_steps=-1", "flow_steps must be >= 0"),
     ],
 )
 def test_cli_evaluate_bad_input_names_the_problem(checkpoint, tmp_path, capsys, override, message):

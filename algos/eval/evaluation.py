@@ -56,6 +56,9 @@ class EvalConfig:
     replan_interval: control steps executed per replanning step (0 = the checkpoint's, which its decision
         labels and training assumed; the paper executes 10 of 25). Another value is part of the policy's
         spec and so of the cache key.
+    flow_steps: Euler steps of the flow-matching sampler per action chunk (0 = the checkpoint's
+        ``fm_inference_steps``, 20 for the presets). Another value is part of the model config and so of
+        the cache key.
     threads: torch threads during the run (0 = torch's default; on a shared 2-core machine more than one
         thread oversubscribes the cores and slows the policy many times over).
     """
@@ -79,6 +82,7 @@ class EvalConfig:
     noise_scale: float = 1.0
     expert_beta: float = 0.0
     replan_interval: int = 0
+    flow_steps: int = 0
     threads: int = 1
 
 
@@ -266,6 +270,8 @@ def _check_config(cfg: EvalConfig) -> Path:
         raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
     if not 0.0 <= cfg.expert_beta <= 1.0:
         raise ValueError(f"expert_beta must be in [0, 1], got {cfg.expert_beta}")
+    if cfg.flow_steps < 0:
+        raise ValueError(f"flow_steps must be >= 0 (0 = the checkpoint's), got {cfg.flow_steps}")
     if cfg.replan_interval < 0:
         raise ValueError(f"replan_interval must be >= 0 (0 = the checkpoint's), got {cfg.replan_interval}")
     if cfg.max_steps < 0 or cfg.video_episodes < 0 or cfg.threads < 0:
@@ -301,10 +307,13 @@ def evaluate(cfg: EvalConfig, progress: bool = True) -> dict:
         if cfg.replan_interval > spec.horizon:
             raise ValueError(f"replan_interval={cfg.replan_interval} exceeds the chunk length {spec.horizon}")
         policy.policy_spec = replace(spec, replan_interval=cfg.replan_interval)
+    if cfg.flow_steps:
+        policy.cfg = replace(policy.cfg, fm_inference_steps=cfg.flow_steps)
     seeds = [seed_for("evaluation", cfg.seed + i) for i in range(cfg.episodes)]
     tag = policy.gate.spec + (f"_noise{cfg.noise_scale:g}" if cfg.noise_scale != 1.0 else "")
     tag += f"_expert{cfg.expert_beta:g}" if cfg.expert_beta else ""
     tag += f"_every{cfg.replan_interval}" if cfg.replan_interval else ""
+    tag += f"_flow{cfg.flow_steps}" if cfg.flow_steps else ""
     out = Path(cfg.out) if cfg.out else default_out(folder, tag)
     threads = torch.get_num_threads()
     if cfg.threads:

@@ -51,10 +51,11 @@ def format_table(result: dict) -> str:
     eps = result["metrics"]["overall"].get("episodes", 0)
     cfg = result.get("config", {})
     noise, beta = cfg.get("noise_scale", 1.0), cfg.get("expert_beta", 0.0)
-    every = cfg.get("replan_interval", 0)
+    every, flow = cfg.get("replan_interval", 0), cfg.get("flow_steps", 0)
     conditions = f", sampler noise x{noise:g}" if noise != 1.0 else ""  # anything but the defaults
     conditions += f", the scripted expert acting on {100 * beta:g}% of the steps" if beta else ""
     conditions += f", replanning every {every} control steps" if every else ""
+    conditions += f", {flow} flow-matching steps per chunk" if flow else ""
     lines = [
         f"{what}, gate {result['gate']}{conditions}, {eps} episodes",
         "",
