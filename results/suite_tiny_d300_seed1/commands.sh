@@ -65,3 +65,16 @@ for run in suite_tiny_d300 suite_tiny_d300_seed1; do
     out=results/$run/regen_solved_noise0.md
   cogwam-rl compare evals=[$R/oracle,$R/event,$R/sync] metric=regen out=results/$run/regen_noise0.md
 done
+# flow-matching steps per chunk (2026-12-17): chosen on seeds 50-59 per task (disjoint from the reported
+# 0-49; outputs written to runs/flowsel/flow<N> and copied without timelines to
+# results/suite_tiny_d300/flow_select/, flow_steps=0 as flow20), then 40 steps on the reported seeds
+S="checkpoint=results/suite_tiny_d300/checkpoint gate=event workers=10 threads=1 cache=runs/eval_cache noise_scale=0"
+for n in 0 5 10 40 80; do
+  cogwam-rl --no-progress evaluate $S episodes=10 seed=50 flow_steps=$n out=runs/flowsel/flow$n
+done
+F=results/suite_tiny_d300/flow_select
+cogwam-rl compare evals=[$F/flow20,$F/flow5,$F/flow10,$F/flow40,$F/flow80] out=$F/compare.md
+cogwam-rl --no-progress evaluate $S episodes=50 flow_steps=40 out=results/suite_tiny_d300/eval_noise0/event_flow40
+R=results/suite_tiny_d300/eval_noise0
+cogwam-rl compare evals=[$R/event,$R/event_flow40] names=[flow20,flow40] baseline=flow20 \
+  out=results/suite_tiny_d300/flow_steps_noise0.md
