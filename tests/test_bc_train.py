@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from pretrain_helpers import tiny_pretrain_config
 from safetensors.torch import load_file
 
 from cogwam_rl.algos.bc import ObjectiveConfig, PretrainConfig, lr_factor, rho_at, semantic_losses, train
@@ -26,7 +27,7 @@ from cogwam_rl.checkpoint import load_checkpoint
 from cogwam_rl.dataset import DemoDataset
 from cogwam_rl.envs.demos import DemosConfig, make_demos
 from cogwam_rl.model_config import ModelConfig
-from cogwam_rl.policy import load_model_config, load_policy
+from cogwam_rl.policy import load_policy
 
 
 @pytest.fixture(scope="module")
@@ -37,25 +38,7 @@ def folder(tmp_path_factory) -> Path:
     return out
 
 
-def _cfg(folder: Path, out: Path, **kw) -> PretrainConfig:
-    base = PretrainConfig(
-        name="t",
-        data=[str(folder)],
-        model=load_model_config("tiny"),
-        steps=8,
-        batch_size=8,
-        log_every=2,
-        checkpoint_every=4,
-        out=str(out),
-        threads=1,
-        logger="csv",
-    )
-    base.val.every = 4
-    base.val.frames = 8
-    base.val.decision_points = 16
-    base.val.generations = 2
-    base.val.batch_size = 8
-    return replace(base, **kw)
+_cfg = tiny_pretrain_config
 
 
 # -- schedules ---------------------------------------------------------------------------------------

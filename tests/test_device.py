@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import json
 import shutil
-from dataclasses import replace
 from pathlib import Path
 
 import pytest
 import torch
+from pretrain_helpers import tiny_pretrain_config
 from safetensors.torch import load_file
 
 from cogwam_rl.algos.bc import PretrainConfig, train
@@ -18,7 +18,6 @@ from cogwam_rl.algos.bc.validate_checkpoint import ValidateConfig, validate_chec
 from cogwam_rl.cli import main
 from cogwam_rl.device import module_device, resolve_device
 from cogwam_rl.envs.demos import DemosConfig, make_demos
-from cogwam_rl.policy import load_model_config
 
 CUDA = torch.cuda.is_available()
 needs_cuda = pytest.mark.skipif(not CUDA, reason="needs a CUDA GPU")
@@ -83,24 +82,8 @@ def folder(tmp_path_factory) -> Path:
 
 
 def _cfg(folder: Path, out: Path, **kw) -> PretrainConfig:
-    base = PretrainConfig(
-        name="d",
-        data=[str(folder)],
-        model=load_model_config("tiny"),
-        steps=8,
-        batch_size=8,
-        log_every=1,
-        checkpoint_every=4,
-        rho=[[0.0, 0.5]],  # scheduled sampling from the first step: the greedy decode runs on the device
-        out=str(out),
-        threads=1,
-    )
-    base.val.every = 8
-    base.val.frames = 8
-    base.val.decision_points = 16
-    base.val.generations = 2
-    base.val.batch_size = 8
-    return replace(base, **kw)
+    # scheduled sampling from the first step, so that the greedy decode runs on the device too
+    return tiny_pretrain_config(folder, out, **({"name": "d", "log_every": 1, "rho": [[0.0, 0.5]]} | kw))
 
 
 def _history(out: Path) -> list[dict]:
