@@ -122,6 +122,26 @@ def test_needless_updates_on_a_synthetic_tick_list():
     assert note in table
 
 
+def test_noop_updates_are_counted_per_outcome_and_absent_from_older_records():
+    records = [
+        _record(0, success=True, updates=[0, 10], noop_updates=[]),
+        _record(1, updates=[0, 10, 20, 30], noop_updates=[20, 30]),
+        _record(2, updates=[0, 10], noop_updates=[10], unstable=True),
+    ]
+    m = group_metrics(records)
+    assert m["noop_per_episode"] == pytest.approx(1.0)  # (0 + 2 + 1) / 3, the unstable one included
+    assert m["noop_success_per_episode"] == 0.0 and m["noop_failed_per_episode"] == 2.0
+    table = format_table({"gate": "event", "metrics": {"groups": {"t/std": m}, "overall": m}})
+    assert (
+        "UPDATEs that wrote the state back unchanged / ep: 1.00 (successful episodes 0.00, failed 2.00)"
+        in table
+    )
+    older = group_metrics([*records, _record(3, updates=[0])])  # cached before the field existed
+    assert older["noop_per_episode"] is None and "wrote the state back" not in format_table(
+        {"gate": "event", "metrics": {"groups": {"t/std": older}, "overall": older}}
+    )
+
+
 def test_oracle_timing_has_zero_delay_by_construction():
     boundaries = [10, 50, 120]
     m = group_metrics([_record(0, boundaries=boundaries, updates=[0, *boundaries])])
@@ -307,6 +327,16 @@ def test_records_with_one_worker_depend_only_on_their_seed(checkpoint):
     alone = run_episodes(policy, TASK, "std", SEEDS[1:2], max_steps=SHORT)[0]
     assert _untimed(alone[0]) == _untimed(both[SEEDS[1]][0])
     assert np.array_equal(alone[1]["actions"], both[SEEDS[1]][1]["actions"])
+
+
+def test_noop_updates_are_the_updates_that_left_the_traced_state_unchanged(checkpoint):
+    policy = load_policy(checkpoint, gate="sync")  # an UPDATE at every tick
+    for record, trace in run_episodes(policy, TASK, "std", SEEDS[:2], max_steps=SHORT):
+        state = list(zip(trace["memory"].tolist(), trace["subtask"].tolist(), strict=True))
+        ticks = trace["tick"].tolist()
+        same = [ticks[i] for i in range(1, len(ticks)) if state[i] == state[i - 1]]
+        assert record["updates"] == ticks and record["noop_updates"] == same
+        assert set(record["noop_updates"]) <= set(record["updates"][1:])
 
 
 def test_oracle_gate_updates_at_the_observed_boundary(checkpoint):

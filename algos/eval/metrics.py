@@ -18,6 +18,9 @@ metric                     definition
                            regenerations that no transition asked for; ``needless_success_per_episode`` and
                            ``needless_failed_per_episode`` split them by the outcome of stable episodes
                            (failed rollouts reach states the demonstrations never show)
+``noop_per_episode``       UPDATEs per episode that wrote the carried state back unchanged (record field
+                           ``noop_updates``), split likewise into ``noop_success_per_episode`` and
+                           ``noop_failed_per_episode``; None when a record predates the field
 ``tokens_per_step``        tokens decoded per replanning step (0 on KEEP)
 ``decide_ms`` ...          mean wall time per replanning step of the decide / generate / act stages (ms;
                            ``latency_ms`` is their sum); with ``workers > 1`` one batched call serves several
@@ -56,6 +59,9 @@ SEMANTIC_METRICS = (
     "needless_per_episode",
     "needless_success_per_episode",
     "needless_failed_per_episode",
+    "noop_per_episode",
+    "noop_success_per_episode",
+    "noop_failed_per_episode",
     "tokens_per_step",
     "parse_fail_per_episode",
     "delay_steps",
@@ -145,6 +151,7 @@ def group_metrics(records: Sequence[dict]) -> dict:
             "calls_per_episode": _mean(r["calls"] for r in records),
             "regen_per_episode": _mean(r["regen"] for r in records),
             **_needless(records, stable),
+            **_noop(records, stable),
             "tokens_per_step": _ratio(sum(r["tokens"] for r in records), steps),
             "parse_fail_per_episode": _mean(r["parse_fail"] for r in records),
             "delay_steps": _mean(delays),
@@ -167,6 +174,20 @@ def _needless(records: Sequence[dict], stable: Sequence[dict]) -> dict:
         "needless_per_episode": mean(records),
         "needless_success_per_episode": mean(r for r in stable if r["success"]),
         "needless_failed_per_episode": mean(r for r in stable if not r["success"]),
+    }
+
+
+def _noop(records: Sequence[dict], stable: Sequence[dict]) -> dict:
+    if any("noop_updates" not in r for r in records):  # cached before the field existed
+        return {"noop_per_episode": None, "noop_success_per_episode": None, "noop_failed_per_episode": None}
+
+    def mean(rs):
+        return _mean(len(r["noop_updates"]) for r in rs)
+
+    return {
+        "noop_per_episode": mean(records),
+        "noop_success_per_episode": mean(r for r in stable if r["success"]),
+        "noop_failed_per_episode": mean(r for r in stable if not r["success"]),
     }
 
 

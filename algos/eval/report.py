@@ -78,6 +78,12 @@ def format_table(result: dict) -> str:
             f"(successful episodes {_f(overall.get('needless_success_per_episode'), '.2f')}, "
             f"failed {_f(overall.get('needless_failed_per_episode'), '.2f')})"
         )
+    if overall.get("noop_per_episode") is not None:
+        notes.append(
+            f"UPDATEs that wrote the state back unchanged / ep: {overall['noop_per_episode']:.2f} "
+            f"(successful episodes {_f(overall.get('noop_success_per_episode'), '.2f')}, "
+            f"failed {_f(overall.get('noop_failed_per_episode'), '.2f')})"
+        )
     lines += ["", "; ".join(notes)]
     return "\n".join(lines)
 

@@ -27,6 +27,9 @@ ticks, decisions                     control step of every decision; 0 KEEP / 1 
 boundaries, stage_texts              ticks where the true stage had changed; the true subtask at tick 0 and
                                      after each boundary (timeline labels)
 updates                              ticks of the UPDATEs
+noop_updates                         ticks of the UPDATEs after the first that wrote the carried state back
+                                     unchanged (same memory and subtask text): regenerations that changed
+                                     nothing (records cached before this field existed lack it)
 sem_correct, sem_steps, sem_ok       replanning steps whose subtask after the decision equals the true subtask
                                      of that tick (normalised); steps counted; per step 0/1
 ===================================  =========================================================================
@@ -70,6 +73,7 @@ class _Episode:
         self.actions: list[np.ndarray] = []
         self.memory: list[str] = []
         self.subtask: list[str] = []
+        self.noop: list[int] = []
         self.rows = 0
 
     def _text(self, td: TensorDictBase, ids_key, len_key) -> str:
@@ -98,8 +102,12 @@ class _Episode:
         self.actions.append(td.get(keys.ACTION)[:executed].numpy().astype(np.float32))
         if self.semantic:  # the state the chunk was generated under (next = after the decision)
             subtask = self._text(nxt, keys.SEM_SUBTASK, keys.SEM_SUBTASK_LEN)
+            memory = self._text(nxt, keys.SEM_MEMORY, keys.SEM_MEMORY_LEN)
+            carried = (self.memory[-1], self.subtask[-1]) if self.memory else None
+            if self.decisions[-1] == keys.UPDATE and carried == (memory, subtask):
+                self.noop.append(t)
             self.subtask.append(subtask)
-            self.memory.append(self._text(nxt, keys.SEM_MEMORY, keys.SEM_MEMORY_LEN))
+            self.memory.append(memory)
             self.sem_ok.append(int(normalize(subtask) == normalize(true_subtask)))
         else:
             self.subtask.append("")
@@ -129,6 +137,7 @@ class _Episode:
             "boundaries": self.boundaries,
             "stage_texts": self.stage_texts,
             "updates": [t for t, d in zip(self.ticks, self.decisions, strict=True) if d == keys.UPDATE],
+            "noop_updates": self.noop,
             "sem_correct": int(sum(self.sem_ok)),
             "sem_steps": len(self.sem_ok),
             "sem_ok": self.sem_ok,
