@@ -78,3 +78,10 @@ cogwam-rl --no-progress evaluate $S episodes=50 flow_steps=40 out=results/suite_
 R=results/suite_tiny_d300/eval_noise0
 cogwam-rl compare evals=[$R/event,$R/event_flow40] names=[flow20,flow40] baseline=flow20 \
   out=results/suite_tiny_d300/flow_steps_noise0.md
+# the UPDATEs that wrote the state back unchanged (noop_updates, a record field added after the runs
+# above): the event evaluations again into a fresh cache; every record equals the committed one but for
+# the new field and the timings
+for run in suite_tiny_d300 suite_tiny_d300_seed1; do
+  cogwam-rl --no-progress evaluate checkpoint=results/$run/checkpoint gate=event episodes=50 workers=10 \
+    threads=1 cache=runs/eval_cache_noop noise_scale=0 timelines=false out=results/$run/eval_noise0/event_noop
+done
