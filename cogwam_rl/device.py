@@ -1,4 +1,5 @@
-"""Where a model runs: ``device=`` of ``pretrain``, ``validate`` and ``evaluate``, checked before any work.
+"""Where a model runs: ``device=`` of ``pretrain``, ``validate``, ``evaluate``, ``quickstart`` and ``bench
+train``, checked before any work.
 
 Every random draw of those commands stays on a CPU ``torch.Generator`` and is moved to the device
 afterwards, so that a seed gives the same batches, noise and scheduled-sampling rows on any device, and a
