@@ -31,6 +31,7 @@ from torch import nn
 
 from . import keys
 from .checkpoint import load_checkpoint, save_checkpoint
+from .device import module_device
 from .encoders import VisualEncoder
 from .flow_matching import euler_sample
 from .gates import EventGate, Gate, GateInput, parse_gate
@@ -170,7 +171,7 @@ class CogWAMPolicy(TensorDictModuleBase):
 
     @property
     def device(self) -> torch.device:
-        return next(self.model.parameters()).device
+        return module_device(self.model)
 
     # -- one replanning step -----------------------------------------------------------------------
     @torch.no_grad()

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from cogwam_rl.atomic import write_json_atomic, write_text_atomic
 
-from .metrics import compare, summarize
+from .metrics import compare, episode_key, summarize
 from .report import compare_table
 
 
@@ -74,10 +74,6 @@ def compare_evaluations(cfg: CompareConfig) -> tuple[str, dict]:
     return table, diffs
 
 
-def _episode_key(record: dict) -> tuple:
-    return record["task"], record["variant"], record["seed"]
-
-
 def solved_by_all(results: dict[str, dict]) -> tuple[dict[str, dict], int, int]:
     """``(results restricted to the episodes every evaluation solved, kept, total)``: each result's
     ``episodes`` filtered to those (task, variant, seed) keys and its ``metrics`` summarised over them.
@@ -85,16 +81,16 @@ def solved_by_all(results: dict[str, dict]) -> tuple[dict[str, dict], int, int]:
     Raises:
         ValueError: when the evaluations do not hold the same episodes, or no episode is solved by all.
     """
-    keys = [{_episode_key(r) for r in res["episodes"]} for res in results.values()]
+    keys = [{episode_key(r) for r in res["episodes"]} for res in results.values()]
     if any(k != keys[0] for k in keys):
         raise ValueError("solved_by_all needs evaluations of the same (task, variant, seed) episodes")
     solved = set(keys[0])
     for res in results.values():
-        solved &= {_episode_key(r) for r in res["episodes"] if r["success"] and not r["unstable"]}
+        solved &= {episode_key(r) for r in res["episodes"] if r["success"] and not r["unstable"]}
     if not solved:
         raise ValueError(f"no episode is solved by every run of {', '.join(results)}")
     out = {}
     for name, res in results.items():
-        episodes = [r for r in res["episodes"] if _episode_key(r) in solved]
+        episodes = [r for r in res["episodes"] if episode_key(r) in solved]
         out[name] = {**res, "episodes": episodes, "metrics": summarize(episodes)}
     return out, len(solved), len(keys[0])

@@ -226,10 +226,15 @@ def _episodes(results) -> list[dict]:
     return list(results["episodes"] if isinstance(results, dict) else results)
 
 
+def episode_key(record: dict) -> tuple[str, str, int]:
+    """``(task, variant, seed)``: what pairs an episode across evaluations."""
+    return record["task"], record["variant"], int(record["seed"])
+
+
 def _by_episode(records: Sequence[dict], side: str) -> dict[tuple, dict]:
     out: dict[tuple, dict] = {}
     for r in records:
-        key = (r["task"], r["variant"], int(r["seed"]))
+        key = episode_key(r)
         if key in out:
             raise ValueError(f"paired_difference: episode {key} appears twice in {side}")
         out[key] = r
