@@ -3,7 +3,8 @@ adds its own ``algo`` node (``configs/algo/<name>.yaml``)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import json
+from dataclasses import asdict, dataclass, field
 
 SUITE = ["sequence_press", "handover", "stack", "fill_box", "drawer"]
 
@@ -21,6 +22,8 @@ class FinetuneCommon:
     threads: torch threads (0 = torch's default; one process on 2 cores: 2).
     logger: ``csv``, ``tensorboard``, ``wandb`` or ``""``.
     resume: continue from ``out/checkpoint`` (trained weights, optimizer, iteration).
+    noise_scale: scale of the flow-matching sampler's start noise in the collected rollouts (1 = the
+        trained Gaussian, 0 = deterministic chunks; evaluate the result at the same value).
     """
 
     name: str = "finetune"
@@ -33,3 +36,50 @@ class FinetuneCommon:
     threads: int = 2
     logger: str = "csv"
     resume: bool = False
+    noise_scale: float = 1.0
+
+
+def check_common(cfg: FinetuneCommon) -> None:
+    """The checks every fine-tuning algorithm shares (clear errors before any work)."""
+    if not cfg.checkpoint:
+        raise ValueError("checkpoint= is required (the pretrained run or checkpoint folder)")
+    if not cfg.tasks:
+        raise ValueError("tasks= must name at least one task")
+    if not cfg.noise_scale >= 0.0:
+        raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
+
+
+def fixed_settings(cfg: FinetuneCommon, algo) -> dict:
+    """What a resumed run must share with the run it continues: the base checkpoint, tasks, variant,
+    seed, the sampler noise (only where it is not the default 1, so older runs still resume) and every
+    ``algo`` field except ``iterations`` and ``checkpoint_every``."""
+    a = {k: v for k, v in asdict(algo).items() if k not in ("iterations", "checkpoint_every")}
+    keep = {"checkpoint": cfg.checkpoint, "tasks": cfg.tasks, "variant": cfg.variant, "seed": cfg.seed}
+    if cfg.noise_scale != 1.0:
+        keep["noise_scale"] = cfg.noise_scale
+    return json.loads(json.dumps({**keep, "algo": a}))
+
+
+def check_resumable(stored: dict | None, cfg: FinetuneCommon, algo, folder) -> None:
+    """Raises a ``ValueError`` naming the differing settings unless the run in ``folder`` (its stored
+    :func:`fixed_settings`) can be continued by ``cfg``. An ``algo`` field the stored run predates counts
+    as its default, so runs started before a field was added still resume."""
+    current = fixed_settings(cfg, algo)
+    if stored is not None:
+        defaults = fixed_settings(cfg, type(algo)())["algo"]
+        stored = {**stored, "algo": {**defaults, **stored.get("algo", {})}}
+    if stored == current:
+        return
+    old = stored or {}
+    names = sorted(
+        [k for k in set(old) | set(current) if k != "algo" and old.get(k) != current.get(k)]
+        + [
+            f"algo.{k}"
+            for k in set(old.get("algo", {})) | set(current["algo"])
+            if old.get("algo", {}).get(k) != current["algo"].get(k)
+        ]
+    )
+    raise ValueError(
+        f"cannot resume from {folder}: the config differs from the run's in {', '.join(names)} "
+        f"(the run's settings: {stored})"
+    )

@@ -150,6 +150,23 @@ def subtask_matches(
     return (subtask == true_subtask).all(-1) & (subtask_len == true_len)
 
 
+def state_unchanged(td: TensorDictBase) -> torch.Tensor:
+    """``[*B]`` bool: the state the policy wrote to ``("next", "semantic", ...)`` equals the carried root
+    state, token for token (on KEEP it always does; on UPDATE it means the planner wrote it back as it
+    was). Where the policy wrote no state at all (every row kept), the env carries the root one: all True."""
+    present = set(td.keys(True))
+    missing = [k for k in keys.SEM_STATE_KEYS if k not in present]
+    if missing:
+        raise KeyError(f"state_unchanged needs the carried semantic state; missing {missing}")
+    same = torch.ones(td.batch_size, dtype=torch.bool, device=td.device)
+    for key in keys.SEM_STATE_KEYS:
+        if ("next", *key) not in present:
+            continue
+        eq = td.get(key) == td.get(("next", *key))
+        same &= eq.reshape(*td.batch_size, -1).all(-1) if eq.dim() > td.batch_dims else eq
+    return same
+
+
 def decode_state(td: TensorDictBase, tokenizer: Tokenizer) -> list[tuple[str, str]]:
     """``(memory text, subtask text)`` per env of a ``[*B]`` tensordict's root semantic state."""
     flat = td.reshape(-1) if td.batch_dims else td.unsqueeze(0)

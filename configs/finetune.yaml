@@ -13,3 +13,4 @@ seed: 0
 threads: 2              # one process on 2 cores
 logger: csv             # csv | tensorboard | wandb | "" (none)
 resume: false
+noise_scale: 1.0        # flow-matching start noise in the collected rollouts (0 = deterministic chunks)

@@ -7,7 +7,8 @@ slot's features, ``("gate", "features")``, that the decision head reads). The fi
 episode is a forced UPDATE whatever the action (there is no state to keep); ``info["forced"]`` says so.
 
 Reward: :class:`~cogwam_rl.envs.torchrl_env.StageProgressReward`, i.e. +1 per newly completed stage, +1 on
-success, minus ``regen_cost`` per UPDATE (and ``stale_cost`` per KEEP on a stale state).
+success, minus ``regen_cost`` per UPDATE (and ``stale_cost`` per KEEP on a stale state, ``noop_cost`` per
+UPDATE that wrote the carried state back unchanged).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ class GateEnv(gym.Env):
     checkpoint: the policy (run folder, checkpoint folder, or a loaded ``CogWAMPolicy``).
     variant: task variant.
     max_steps: control-step limit of an episode (0 = the task's).
-    regen_cost / stale_cost: reward costs (see the module docs).
+    regen_cost / stale_cost / noop_cost: reward costs (see the module docs).
     seed: seed of the first reset when ``reset`` gets none.
     """
 
@@ -40,6 +41,7 @@ class GateEnv(gym.Env):
         max_steps: int = 0,
         regen_cost: float = 0.05,
         stale_cost: float = 0.0,
+        noop_cost: float = 0.0,
         seed: int | None = None,
     ) -> None:
         from cogwam_rl.policy import CogWAMPolicy, load_policy
@@ -56,6 +58,7 @@ class GateEnv(gym.Env):
             task,
             regen_cost=regen_cost,
             stale_cost=stale_cost,
+            noop_cost=noop_cost,
             **policy_env_kwargs(self.policy, variant, max_steps),
         )
         d = self.policy.cfg.d_model

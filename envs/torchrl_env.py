@@ -23,7 +23,7 @@ from torchrl.envs import EnvBase, ParallelEnv, SerialEnv, Transform, Transformed
 
 from cogwam_rl import keys
 from cogwam_rl.labels import memory_text
-from cogwam_rl.semantic_state import make_tensordict_primer, subtask_matches
+from cogwam_rl.semantic_state import make_tensordict_primer, state_unchanged, subtask_matches
 from cogwam_rl.spec import PolicySpec
 from cogwam_rl.tokenizer import Tokenizer
 
@@ -287,18 +287,26 @@ class StageProgressReward(Transform):
     """Replaces the base reward by stage progress over the tick, minus a cost per regeneration.
 
     ``reward = newly completed stages + 1 on success [+ dense_scale x in-stage shaping]
-    - regen_cost x UPDATE - stale_cost x stale``. Stage progress is read from ``("stage", "done")`` at the
-    root (previous tick) and in ``next``; the decision from the policy's root ``("gate", "decision")``.
-    *Stale*: the gate kept a carried subtask that is not the env's true subtask at this tick (the true
-    stage advanced, the state did not). Apply it on the outer env: inside ``ParallelEnv`` workers the
-    policy's root keys are not visible. ``regen_cost`` may be changed between steps (a Lagrange
-    multiplier does).
+    - regen_cost x UPDATE - stale_cost x stale - noop_cost x no-op``. Stage progress is read from
+    ``("stage", "done")`` at the root (previous tick) and in ``next``; the decision from the policy's root
+    ``("gate", "decision")``. *Stale*: the gate kept a carried subtask that is not the env's true subtask
+    at this tick (the true stage advanced, the state did not). *No-op*: an UPDATE after the forced first
+    one whose regenerated state (the policy's ``("next", "semantic", ...)``) equals the carried one, a
+    regeneration that changed nothing (see :func:`noop_steps`). Apply it on the outer env: inside
+    ``ParallelEnv`` workers the policy's root keys are not visible. ``regen_cost`` may be changed between
+    steps (a Lagrange multiplier does).
     """
 
-    def __init__(self, regen_cost: float = 0.0, dense_scale: float = 0.0, stale_cost: float = 0.0) -> None:
+    def __init__(
+        self,
+        regen_cost: float = 0.0,
+        dense_scale: float = 0.0,
+        stale_cost: float = 0.0,
+        noop_cost: float = 0.0,
+    ) -> None:
         super().__init__(in_keys=[keys.STAGE_DONE, keys.STAGE_SUCCESS], out_keys=[keys.REWARD])
         self.regen_cost, self.dense_scale = float(regen_cost), float(dense_scale)
-        self.stale_cost = float(stale_cost)
+        self.stale_cost, self.noop_cost = float(stale_cost), float(noop_cost)
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
         prev_done = tensordict.get(keys.STAGE_DONE)
@@ -315,6 +323,8 @@ class StageProgressReward(Transform):
             reward = reward - self.regen_cost * decision.float()
         if self.stale_cost:
             reward = reward - self.stale_cost * stale_steps(tensordict).float()
+        if self.noop_cost:
+            reward = reward - self.noop_cost * noop_steps(tensordict).float()
         next_tensordict.set(keys.REWARD, reward.unsqueeze(-1))
         return next_tensordict
 
@@ -335,6 +345,17 @@ def stale_steps(td: TensorDictBase) -> torch.Tensor:
         td.get(keys.TRUE_SUBTASK_LEN),
     )
     return (decision == keys.KEEP) & ~same
+
+
+def noop_steps(td: TensorDictBase) -> torch.Tensor:
+    """``[*B]`` bool: a no-op UPDATE. The decision was UPDATE, it was not the forced first one (root
+    ``("semantic", "n_decisions")`` > 0), and the state the policy wrote to ``("next", "semantic", ...)``
+    equals the carried root state token for token. The evaluation's ``noop_updates`` counts the same
+    ticks."""
+    decision = td.get(keys.GATE_DECISION, None)
+    if decision is None:
+        raise KeyError(f"noop_cost needs the policy's {keys.GATE_DECISION}")
+    return (decision == keys.UPDATE) & (td.get(keys.N_DECISIONS) > 0) & state_unchanged(td)
 
 
 def policy_env_kwargs(policy, variant: str = "std", max_steps: int = 0) -> dict:
@@ -388,6 +409,7 @@ def make_torchrl_env(
     regen_cost: float = 0.0,
     dense_scale: float = 0.0,
     stale_cost: float = 0.0,
+    noop_cost: float = 0.0,
     expert_relabel: bool = False,
     beta: float = 0.0,
     mp_start_method: str | None = None,
@@ -406,6 +428,7 @@ def make_torchrl_env(
         regen_cost: reward cost per UPDATE (gate fine-tuning sets it).
         dense_scale: weight of the in-stage shaping term (0 = stage reward only).
         stale_cost: reward cost per KEEP on a stale state (see :class:`StageProgressReward`).
+        noop_cost: reward cost per UPDATE that wrote the carried state back unchanged (:func:`noop_steps`).
         expert_relabel / beta: DAgger relabelling and mixing in every env (see :class:`CogWAMTorchEnv`;
             :func:`set_beta` changes ``beta`` later).
         mp_start_method: ``ParallelEnv`` worker start method (TorchRL's default when None; ``"spawn"``
@@ -442,7 +465,9 @@ def make_torchrl_env(
     env = CogWAMTorchRLEnv(base)
     env.append_transform(make_tensordict_primer(tokenizer, tuple(base.batch_size)))
     env.append_transform(
-        StageProgressReward(regen_cost=regen_cost, dense_scale=dense_scale, stale_cost=stale_cost)
+        StageProgressReward(
+            regen_cost=regen_cost, dense_scale=dense_scale, stale_cost=stale_cost, noop_cost=noop_cost
+        )
     )
     env.tokenizer = tokenizer
     pixels = "pixels" in make_kwargs.get("obs_mode", "state")

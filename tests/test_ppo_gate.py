@@ -20,9 +20,10 @@ from cogwam_rl.algos.ppo_gate import (
     kl_to_reference,
     make_gate_actor,
 )
-from cogwam_rl.envs.torchrl_env import make_torchrl_env
+from cogwam_rl.envs.torchrl_env import make_torchrl_env, noop_steps, policy_env_kwargs
 from cogwam_rl.gates import ActorGate
 from cogwam_rl.policy import load_policy, make_policy, save_policy
+from cogwam_rl.semantic_state import decode_state
 
 TASKS = ["sequence_press", "drawer"]
 SHORT = 40  # control steps per episode: 4 decisions
@@ -118,6 +119,57 @@ def test_regeneration_and_staleness_costs_change_the_reward_as_configured():
         assert rewards[0] - rewards[1] == pytest.approx(expected)
 
 
+def test_noop_cost_charges_only_later_updates_that_write_the_state_back_unchanged():
+    plain = make_torchrl_env(TASKS[0], max_episode_steps=SHORT)
+    costly = make_torchrl_env(TASKS[0], noop_cost=0.4, max_episode_steps=SHORT)
+    # (decision, decisions so far, written state = carried state) -> charged
+    cases = {
+        (keys.UPDATE, 2, True): True,
+        (keys.UPDATE, 2, False): False,  # the UPDATE changed the memory
+        (keys.UPDATE, 0, True): False,  # the forced first UPDATE
+        (keys.KEEP, 2, True): False,  # a KEEP always carries the state
+        (keys.KEEP, 2, None): False,  # no row updated: the policy wrote no state, the env carries it
+    }
+    for (decision, n_decisions, same), charged in cases.items():
+        rewards = []
+        for env in (plain, costly):
+            td = env.reset(seed=5)
+            td.set(keys.ACTION, torch.zeros(env.policy_spec.horizon, 12))
+            td.set(keys.GATE_DECISION, torch.tensor(decision))
+            td.set(keys.N_DECISIONS, torch.full_like(td.get(keys.N_DECISIONS), n_decisions))
+            for key in keys.SEM_STATE_KEYS if same is not None else ():
+                td.set(("next", *key), td.get(key).clone())
+            if same is False:
+                memory = td.get(("next", *keys.SEM_MEMORY))
+                memory[0] = memory[0] + 1
+            assert bool(noop_steps(td)) == charged
+            rewards.append(float(env.step(td)["next", "reward"]))
+        assert rewards[0] - rewards[1] == pytest.approx(0.4 * charged)
+
+
+def test_noop_steps_match_the_decoded_states_of_a_real_rollout(checkpoint):
+    """``noop_steps`` on the policy's own output agrees with comparing the decoded texts (what the
+    evaluation's ``noop_updates`` compares), step by step."""
+    policy = load_policy(checkpoint, gate="sync", seed=0)
+    env = make_torchrl_env(TASKS, num_envs=2, noop_cost=1.0, **policy_env_kwargs(policy, max_steps=SHORT))
+    plain = make_torchrl_env(TASKS, num_envs=2, **policy_env_kwargs(policy, max_steps=SHORT))
+    td = env.reset(seed=11)
+    plain.reset(seed=11)
+    later = 0
+    for _ in range(3):
+        td = policy(td)
+        carried, written = decode_state(td, policy.tokenizer), decode_state(td.get("next"), policy.tokenizer)
+        expected = [old == new for old, new in zip(carried, written, strict=True)]
+        later_update = (td.get(keys.GATE_DECISION) == keys.UPDATE) & (td.get(keys.N_DECISIONS) > 0)
+        noop = noop_steps(td)
+        assert noop.tolist() == [e and bool(u) for e, u in zip(expected, later_update, strict=True)]
+        out, ref = env.step(td.clone()), plain.step(td.clone())
+        torch.testing.assert_close(ref["next", "reward"] - out["next", "reward"], noop.float().unsqueeze(-1))
+        later += int(later_update.sum())
+        td = env.step_mdp(out)
+    assert later == 4  # sync: every decision after the first is an UPDATE
+
+
 def test_kl_to_reference_known_answers():
     logits = torch.tensor([[0.0, 0.0], [2.0, -1.0]])
     assert float(kl_to_reference(logits, logits)) == pytest.approx(0.0, abs=1e-7)
@@ -146,7 +198,7 @@ def test_finetune_trains_only_the_gate_and_writes_a_loadable_checkpoint(checkpoi
     assert changed and all(k.startswith("planner.decision_head.") for k in changed), changed
     rows = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
     assert [r["iteration"] for r in rows] == [1, 2] and len(result["history"]) == 2
-    for key in ("update_share", "reward_mean", "loss_objective", "kl_ref", "regen_cost"):
+    for key in ("update_share", "noop_share", "reward_mean", "loss_objective", "kl_ref", "regen_cost"):
         assert key in rows[-1]
     assert (out / "plots" / "finetune.png").is_file() and (out / "config.yaml").is_file()
     assert list((out / "logs").rglob("*.csv")), "the TorchRL CSV logger wrote nothing"
@@ -171,8 +223,27 @@ def test_resume_continues_from_the_last_checkpoint(checkpoint, tmp_path):
     assert resumed[0] == first[0]  # the first iteration's row is kept, not re-run
     head = "planner.decision_head.linear.weight"
     assert not torch.equal(load_policy(tmp_path / "ft").model.state_dict()[head], after_one[head])
-    with pytest.raises(ValueError, match="differs"):
+    with pytest.raises(ValueError, match="differs from the run's in algo.regen_cost "):
         finetune(_cfg(checkpoint, tmp_path, resume=True, iterations=3, regen_cost=0.5), progress=False)
+    with pytest.raises(ValueError, match="differs from the run's in noise_scale "):
+        cfg = _cfg(checkpoint, tmp_path, resume=True, iterations=3)
+        cfg.noise_scale = 0.0
+        finetune(cfg, progress=False)
+
+
+def test_a_run_saved_before_an_algo_field_existed_still_resumes(checkpoint, tmp_path):
+    finetune(_cfg(checkpoint, tmp_path, iterations=1), progress=False)
+    meta_path = tmp_path / "ft" / "checkpoint" / "gate_trainer.json"
+    meta = json.loads(meta_path.read_text())
+    del meta["fixed"]["algo"]["noop_cost"]  # as written before noop_cost was added
+    meta_path.write_text(json.dumps(meta))
+    resumed = finetune(_cfg(checkpoint, tmp_path, resume=True, iterations=2), progress=False)["history"]
+    assert [r["iteration"] for r in resumed] == [1, 2]
+    meta = json.loads(meta_path.read_text())
+    del meta["fixed"]["algo"]["noop_cost"]
+    meta_path.write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match="algo.noop_cost"):  # but not at another value
+        finetune(_cfg(checkpoint, tmp_path, resume=True, iterations=3, noop_cost=0.1), progress=False)
 
 
 def test_bad_configs_name_the_option(checkpoint, tmp_path):
@@ -182,6 +253,12 @@ def test_bad_configs_name_the_option(checkpoint, tmp_path):
         finetune(_cfg(checkpoint, tmp_path, num_envs=1, frames_per_batch=4), progress=False)
     with pytest.raises(ValueError, match="checkpoint"):
         finetune(PPOGateConfig(), progress=False)
+    with pytest.raises(ValueError, match=r"algo.noop_cost=-0.1: must be >= 0"):
+        finetune(_cfg(checkpoint, tmp_path, noop_cost=-0.1), progress=False)
+    bad = _cfg(checkpoint, tmp_path)
+    bad.noise_scale = -1.0
+    with pytest.raises(ValueError, match="noise_scale must be >= 0"):
+        finetune(bad, progress=False)
 
 
 def test_actor_gate_records_the_forced_first_update(checkpoint):

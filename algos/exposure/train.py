@@ -23,10 +23,9 @@ optimizer, iteration and the on-policy buffer, stored beside it).
 
 from __future__ import annotations
 
-import json
 import os
 import time
-from dataclasses import asdict, replace
+from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -44,6 +43,7 @@ from cogwam_rl.seeds import seed_for
 from cogwam_rl.semantic_state import subtask_matches
 
 from ..bc.objective import total_loss, trim_padding
+from ..finetune_config import check_common, check_resumable, fixed_settings
 from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
 from .config import ExposureConfig
 from .samples import MixedReplay, offline_samples, onpolicy_samples, training_views
@@ -92,10 +92,7 @@ def demo_folders(cfg: ExposureConfig, progress: bool) -> list[Path]:
 
 def _check(cfg: ExposureConfig) -> None:
     a = cfg.algo
-    if not cfg.checkpoint:
-        raise ValueError("checkpoint= is required (the pretrained run or checkpoint folder)")
-    if not cfg.tasks:
-        raise ValueError("tasks= must name at least one task")
+    check_common(cfg)
     if a.beta_schedule not in BETA_KINDS:
         raise ValueError(f"unknown algo.beta_schedule {a.beta_schedule!r}; valid: {', '.join(BETA_KINDS)}")
     if a.rho_schedule not in RHO_KINDS:
@@ -113,9 +110,7 @@ def _check(cfg: ExposureConfig) -> None:
 
 
 def _fixed(cfg: ExposureConfig) -> dict:
-    a = {k: v for k, v in asdict(cfg.algo).items() if k not in ("iterations", "checkpoint_every")}
-    keep = {"checkpoint": cfg.checkpoint, "tasks": cfg.tasks, "variant": cfg.variant, "seed": cfg.seed}
-    return json.loads(json.dumps({**keep, "algo": a}))
+    return fixed_settings(cfg, cfg.algo)
 
 
 def _save(out: Path, policy, opt, generator, it: int, last: dict, buffer, cfg: ExposureConfig) -> None:
@@ -149,7 +144,7 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
     generator = torch.Generator().manual_seed(cfg.seed)
     out = Path(cfg.out or os.path.join("runs", cfg.name))
     out.mkdir(parents=True, exist_ok=True)
-    policy = load_policy(cfg.checkpoint, seed=cfg.seed)
+    policy = load_policy(cfg.checkpoint, seed=cfg.seed, noise_scale=cfg.noise_scale)
     if not policy.cfg.semantic:
         raise ValueError(f"{cfg.checkpoint} has no Semantic State (semantic=false): nothing to expose")
     folders = demo_folders(cfg, progress)
@@ -293,10 +288,7 @@ def _train(policy, buffer: MixedReplay, opt, params, a, rho: float, generator) -
 def _resume(out: Path, policy, opt, generator, buffer: MixedReplay, cfg: ExposureConfig) -> tuple[int, dict]:
     folder = out / "checkpoint"
     tensors, meta = load_extra(folder, TRAINER)
-    if meta.get("fixed") != _fixed(cfg):
-        raise ValueError(
-            f"cannot resume from {folder}: the config differs from the run's ({meta.get('fixed')})"
-        )
+    check_resumable(meta.get("fixed"), cfg, cfg.algo, folder)
     policy.model.load_state_dict(load_policy(folder).model.state_dict())
     restore_trainer(opt, generator, tensors, meta)
     if (out / "onpolicy_buffer").exists():

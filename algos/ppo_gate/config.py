@@ -25,6 +25,9 @@ class PPOGateAlgo:
         value_hidden: width of the value head's hidden layer.
         regen_cost: reward cost per UPDATE (the fixed-cost variant).
         stale_cost: reward cost per KEEP on a stale state (0 = off).
+        noop_cost: reward cost per UPDATE that wrote the carried state back unchanged, a regeneration that
+            changed nothing (0 = off; :func:`cogwam_rl.envs.torchrl_env.noop_steps`). Unlike
+            ``regen_cost`` it spares the UPDATEs that change the state.
         dense_scale: weight of the in-stage shaping reward (0 = stage progress only).
         budget: > 0 turns on the budgeted variant: a target of regenerations per episode, enforced by a
             Lagrange multiplier that replaces ``regen_cost`` (``lambda += lagrange_lr x (regen/episode -
@@ -51,6 +54,7 @@ class PPOGateAlgo:
     value_hidden: int = 64
     regen_cost: float = 0.05
     stale_cost: float = 0.0
+    noop_cost: float = 0.0
     dense_scale: float = 0.0
     budget: float = 0.0
     lagrange_lr: float = 0.05

@@ -6,7 +6,8 @@ Data flow of one iteration:
    frozen CogWAM policy whose gate is an :class:`~cogwam_rl.gates.ActorGate`: a ``ProbabilisticActor``
    over KEEP/UPDATE whose logits are the pretrained decision head on ``("gate", "features")``. The policy
    records the features, the decision and its log-probability; the env's :class:`StageProgressReward`
-   gives stage progress minus ``regen_cost`` per UPDATE (and optionally a staleness cost).
+   gives stage progress minus ``regen_cost`` per UPDATE (and optionally a staleness cost, and
+   ``noop_cost`` per UPDATE that wrote the carried state back unchanged).
 2. ``("next", "gate", "features")`` is filled from the next step's root features (one extra batched
    ``decide`` for trajectory ends), then TorchRL's ``GAE`` (``shifted=False``, ``deactivate_vmap=True``)
    computes advantages with a value head on the same features.
@@ -24,10 +25,8 @@ schedule state beside it (``gate_trainer.safetensors`` / ``.json``) for ``resume
 from __future__ import annotations
 
 import copy
-import json
 import os
 import time
-from dataclasses import asdict
 from pathlib import Path
 
 import torch
@@ -39,12 +38,13 @@ from cogwam_rl import keys
 from cogwam_rl.atomic import write_json_atomic, write_text_atomic
 from cogwam_rl.checkpoint import load_extra, save_checkpoint
 from cogwam_rl.config import to_yaml
-from cogwam_rl.envs.torchrl_env import make_torchrl_env
+from cogwam_rl.envs.torchrl_env import make_torchrl_env, noop_steps
 from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
 from cogwam_rl.gates import ActorGate
 from cogwam_rl.policy import CogWAMPolicy, load_policy
 from cogwam_rl.seeds import seed_for
 
+from ..finetune_config import check_common, check_resumable, fixed_settings
 from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
 from .config import PPOGateConfig
 
@@ -107,14 +107,17 @@ def fill_next_features(policy: CogWAMPolicy, data: TensorDictBase) -> None:
 
 
 def batch_stats(data: TensorDictBase) -> dict:
-    """Gate and episode statistics of a collector batch (episodes: those that ended in it)."""
+    """Gate and episode statistics of a collector batch (episodes: those that ended in it). ``noop_share``:
+    the share of the non-forced decisions that were UPDATEs writing the state back unchanged."""
     forced = data.get(keys.N_DECISIONS) == 0
     decision = data.get(keys.GATE_DECISION).float()
     done = data.get(("next", keys.DONE)).reshape(data.batch_size)
+    noop = noop_steps(data).float()
     out = {
         "frames": int(data.numel()),
         "reward_mean": float(data.get(("next", keys.REWARD)).mean()),
         "update_share": float(decision[~forced].mean()) if (~forced).any() else 0.0,
+        "noop_share": float(noop[~forced].mean()) if (~forced).any() else 0.0,
         "episodes": int(done.sum()),
     }
     if done.any():
@@ -167,10 +170,7 @@ def run_folder(cfg: PPOGateConfig) -> Path:
 
 def _check_config(cfg: PPOGateConfig) -> None:
     a = cfg.algo
-    if not cfg.checkpoint:
-        raise ValueError("checkpoint= is required (the pretrained run or checkpoint folder)")
-    if not cfg.tasks:
-        raise ValueError("tasks= must name at least one task")
+    check_common(cfg)
     ints = {"iterations": a.iterations, "num_envs": a.num_envs, "epochs": a.epochs, "minibatch": a.minibatch}
     bad = [f"{k}={v}" for k, v in ints.items() if v < 1]
     if bad:
@@ -184,23 +184,15 @@ def _check_config(cfg: PPOGateConfig) -> None:
             f"algo.frames_per_batch={a.frames_per_batch} must be a positive multiple of "
             f"algo.num_envs={a.num_envs}"
         )
-    if a.regen_cost < 0 or a.stale_cost < 0 or a.budget < 0 or a.kl_coef < 0:
-        raise ValueError("algo.regen_cost, algo.stale_cost, algo.budget and algo.kl_coef must be >= 0")
+    costs = {"regen_cost": a.regen_cost, "stale_cost": a.stale_cost, "noop_cost": a.noop_cost}
+    costs.update(budget=a.budget, kl_coef=a.kl_coef)
+    bad = [f"algo.{k}={v}" for k, v in costs.items() if not v >= 0]
+    if bad:
+        raise ValueError(f"{', '.join(bad)}: must be >= 0")
 
 
 def _fixed(cfg: PPOGateConfig) -> dict:
-    a = {k: v for k, v in asdict(cfg.algo).items() if k not in ("iterations", "checkpoint_every")}
-    return json.loads(
-        json.dumps(
-            {
-                "checkpoint": cfg.checkpoint,
-                "tasks": cfg.tasks,
-                "variant": cfg.variant,
-                "seed": cfg.seed,
-                "algo": a,
-            }
-        )
-    )
+    return fixed_settings(cfg, cfg.algo)
 
 
 def _save(out: Path, policy, critic, opt, it: int, cost: float, cfg: PPOGateConfig, mean_dec: float) -> None:
@@ -234,10 +226,7 @@ def _resume(out: Path, policy, critic, opt, cfg: PPOGateConfig) -> tuple[int, fl
     tensors, meta = load_extra(folder, TRAINER)
     if not meta:
         raise FileNotFoundError(f"resume=true but {folder} holds no {TRAINER}.json (not a ppo_gate run)")
-    if meta.get("fixed") != _fixed(cfg):
-        raise ValueError(
-            f"cannot resume from {folder}: the config differs from the run's ({meta.get('fixed')})"
-        )
+    check_resumable(meta.get("fixed"), cfg, cfg.algo, folder)
     trained = load_policy(folder)
     policy.model.load_state_dict(trained.model.state_dict())
     critic.load_state_dict({k[len("value.") :]: v for k, v in tensors.items() if k.startswith("value.")})
@@ -261,7 +250,7 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
     torch.manual_seed(cfg.seed)
     out = run_folder(cfg)
     out.mkdir(parents=True, exist_ok=True)
-    policy = load_policy(cfg.checkpoint, seed=cfg.seed)
+    policy = load_policy(cfg.checkpoint, seed=cfg.seed, noise_scale=cfg.noise_scale)
     if not policy.cfg.semantic:
         raise ValueError(
             f"{cfg.checkpoint} has no Semantic State (semantic=false): there is no gate to train"
@@ -285,6 +274,7 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
         parallel=a.parallel,
         regen_cost=cost,
         stale_cost=a.stale_cost,
+        noop_cost=a.noop_cost,
         dense_scale=a.dense_scale,
         **env_kwargs(policy, cfg.variant, cfg.max_steps),
     )

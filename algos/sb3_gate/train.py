@@ -29,7 +29,7 @@ from cogwam_rl.gate_net import GateNet, save_gate_net
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 
-from ..finetune_config import FinetuneCommon
+from ..finetune_config import FinetuneCommon, check_common
 from ..runlog import History, log_row, make_logger, progress_bar
 
 LEARNERS = ("PPO", "A2C", "DQN")
@@ -44,7 +44,7 @@ class SB3GateAlgo:
     learning_rate, gamma: the learner's.
     n_steps: PPO / A2C rollout length per env.
     batch_size: PPO / DQN minibatch.
-    regen_cost / stale_cost: reward costs of the ``GateEnv``.
+    regen_cost / stale_cost / noop_cost: reward costs of the ``GateEnv``.
     """
 
     name: str = "sb3"
@@ -57,6 +57,7 @@ class SB3GateAlgo:
     batch_size: int = 64
     regen_cost: float = 0.05
     stale_cost: float = 0.0
+    noop_cost: float = 0.0
 
 
 @dataclass
@@ -89,12 +90,9 @@ def export_gate(model, learner: str) -> tuple[GateNet, str]:
 
 
 def _check(cfg: SB3GateConfig) -> None:
-    if not cfg.checkpoint:
-        raise ValueError("checkpoint= is required (the pretrained run or checkpoint folder)")
+    check_common(cfg)
     if cfg.algo.learner not in LEARNERS:
         raise ValueError(f"unknown algo.learner {cfg.algo.learner!r}; valid: {', '.join(LEARNERS)}")
-    if not cfg.tasks:
-        raise ValueError("tasks= must name at least one task")
     if cfg.algo.total_timesteps < 1 or cfg.algo.n_steps < 1 or cfg.algo.batch_size < 1:
         raise ValueError("algo.total_timesteps, algo.n_steps and algo.batch_size must be >= 1")
 
@@ -141,7 +139,7 @@ def finetune(cfg: SB3GateConfig, progress: bool = True) -> dict:
     out = Path(cfg.out or os.path.join("runs", cfg.name))
     out.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out / "config.yaml", to_yaml(cfg))
-    policy = load_policy(cfg.checkpoint, seed=cfg.seed)
+    policy = load_policy(cfg.checkpoint, seed=cfg.seed, noise_scale=cfg.noise_scale)
     base_seed = seed_for("finetune", 1000 * cfg.seed + 500)
 
     def factory(i: int):
@@ -154,6 +152,7 @@ def finetune(cfg: SB3GateConfig, progress: bool = True) -> dict:
                 max_steps=cfg.max_steps,
                 regen_cost=a.regen_cost,
                 stale_cost=a.stale_cost,
+                noop_cost=a.noop_cost,
                 seed=base_seed + 100 * i,
             )
         )

@@ -18,6 +18,7 @@ kl_coef: 0.1              # KL(gate || pretrained gate) on the stored features
 value_hidden: 64
 regen_cost: 0.05          # reward cost per UPDATE (stage progress: +1 per stage, +1 on success)
 stale_cost: 0.0           # reward cost per KEEP while the carried subtask is not the true one
+noop_cost: 0.0            # reward cost per UPDATE that wrote the carried state back unchanged
 dense_scale: 0.0
 budget: 0.0               # > 0: target regenerations per episode (Lagrange multiplier replaces regen_cost)
 lagrange_lr: 0.05

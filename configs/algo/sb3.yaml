@@ -10,3 +10,4 @@ n_steps: 128              # PPO / A2C rollout per env
 batch_size: 64            # PPO / DQN minibatch
 regen_cost: 0.05
 stale_cost: 0.0
+noop_cost: 0.0            # reward cost per UPDATE that wrote the carried state back unchanged
