@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Gate PPO with a cost per no-op UPDATE (an UPDATE that wrote the carried state back unchanged) from the
+# 300-demonstration checkpoint results/suite_tiny_d300 (2-core CPU machine, 2026-12-17). Collection and
+# evaluation at noise_scale=0, the setting of the checkpoint's best figures; one job at a time, 2 threads.
+# Evaluation: the same 50 seeds per task as results/suite_tiny_d300/eval_noise0, paired with the
+# pretrained gate's event_noop records (the same records as eval_noise0/event, with the no-op field).
+set -euo pipefail
+C=results/suite_tiny_d300
+F=$C/finetune
+P="algo=ppo_gate checkpoint=$C noise_scale=0 algo.regen_cost=0.0"
+cogwam-rl --no-progress finetune $P algo.noop_cost=0.5 algo.lr=1e-3 out=runs/d300_ppo_noop       # 635 s
+cogwam-rl --no-progress finetune $P algo.noop_cost=1.0 algo.stale_cost=0.2 algo.lr=3e-3 algo.kl_coef=0.02 \
+  out=runs/d300_ppo_noop_fast                                                                    # 439 s
+cp -r runs/d300_ppo_noop_fast runs/d300_ppo_noop_fast_it40   # the 40-iteration checkpoint (ppo_noop_fast)
+cogwam-rl --no-progress finetune $P algo.noop_cost=1.0 algo.stale_cost=0.2 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=80 resume=true out=runs/d300_ppo_noop_fast                                     # +414 s
+cogwam-rl --no-progress finetune $P algo.noop_cost=1.0 algo.stale_cost=0.2 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=80 algo.regen_cost=0.1 out=runs/d300_ppo_noop_regen
+E="gate=event episodes=50 workers=10 threads=2 cache=runs/eval_cache_noop noise_scale=0 timelines=false"
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop $E out=$F/eval/ppo_noop
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_fast_it40 $E out=$F/eval/ppo_noop_fast
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_fast $E out=$F/eval/ppo_noop_fast80
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_regen $E out=$F/eval/ppo_noop_regen
+R=$C/eval_noise0
+for m in success regen; do  # compare.md, compare_regen.md
+  sfx=$([ $m = regen ] && echo _regen || echo "")
+  cogwam-rl compare evals=[$R/event_noop,$F/eval/ppo_noop,$F/eval/ppo_noop_fast,$F/eval/ppo_noop_fast80,$F/eval/ppo_noop_regen,$R/oracle,$R/sync] \
+    names=[event,ppo_noop,ppo_noop_fast,ppo_noop_fast80,ppo_noop_regen,oracle,sync] baseline=event metric=$m out=$F/compare$sfx.md
+done
+# the chosen run (ppo_noop_fast80) on 50 more seeds per task, 50-99, that no setting was compared on
+S="episodes=50 seed=50 workers=10 threads=2 cache=runs/eval_cache_noop noise_scale=0 timelines=false"
+cogwam-rl --no-progress evaluate checkpoint=$C/checkpoint gate=event $S out=$F/eval_seed50/event
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_fast gate=event $S out=$F/eval_seed50/ppo_noop_fast80
+cogwam-rl --no-progress evaluate checkpoint=$C/checkpoint gate=oracle $S out=$F/eval_seed50/oracle
+for m in success regen; do
+  sfx=$([ $m = regen ] && echo _regen || echo "")
+  cogwam-rl compare evals=[$F/eval_seed50/event,$F/eval_seed50/ppo_noop_fast80,$F/eval_seed50/oracle] \
+    names=[event,ppo_noop_fast80,oracle] baseline=event metric=$m out=$F/compare_seed50$sfx.md
+done
+# runs/d300_<run>/{checkpoint,config.yaml,summary.json,history.jsonl,plots} -> $F/<run>/
+# (ppo_noop_fast = runs/d300_ppo_noop_fast_it40, ppo_noop_fast80 = runs/d300_ppo_noop_fast)
