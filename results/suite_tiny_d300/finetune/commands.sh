@@ -15,22 +15,26 @@ cp -r runs/d300_ppo_noop_fast runs/d300_ppo_noop_fast_it40   # the 40-iteration 
 cogwam-rl --no-progress finetune $P algo.noop_cost=1.0 algo.stale_cost=0.2 algo.lr=3e-3 algo.kl_coef=0.02 \
   algo.iterations=80 resume=true out=runs/d300_ppo_noop_fast                                     # +414 s
 cogwam-rl --no-progress finetune $P algo.noop_cost=1.0 algo.stale_cost=0.2 algo.lr=3e-3 algo.kl_coef=0.02 \
-  algo.iterations=80 algo.regen_cost=0.1 out=runs/d300_ppo_noop_regen
+  algo.iterations=80 algo.regen_cost=0.1 out=runs/d300_ppo_noop_regen                          # 942 s
+cp -r runs/d300_ppo_noop_fast runs/d300_ppo_noop_fast_it80   # the 80-iteration checkpoint (ppo_noop_fast80)
+cogwam-rl --no-progress finetune $P algo.noop_cost=1.0 algo.stale_cost=0.2 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=120 resume=true out=runs/d300_ppo_noop_fast                                    # +430 s
 E="gate=event episodes=50 workers=10 threads=2 cache=runs/eval_cache_noop noise_scale=0 timelines=false"
 cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop $E out=$F/eval/ppo_noop
 cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_fast_it40 $E out=$F/eval/ppo_noop_fast
-cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_fast $E out=$F/eval/ppo_noop_fast80
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_fast_it80 $E out=$F/eval/ppo_noop_fast80
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_fast $E out=$F/eval/ppo_noop_fast120
 cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_regen $E out=$F/eval/ppo_noop_regen
 R=$C/eval_noise0
 for m in success regen; do  # compare.md, compare_regen.md
   sfx=$([ $m = regen ] && echo _regen || echo "")
-  cogwam-rl compare evals=[$R/event_noop,$F/eval/ppo_noop,$F/eval/ppo_noop_fast,$F/eval/ppo_noop_fast80,$F/eval/ppo_noop_regen,$R/oracle,$R/sync] \
-    names=[event,ppo_noop,ppo_noop_fast,ppo_noop_fast80,ppo_noop_regen,oracle,sync] baseline=event metric=$m out=$F/compare$sfx.md
+  cogwam-rl compare evals=[$R/event_noop,$F/eval/ppo_noop,$F/eval/ppo_noop_fast,$F/eval/ppo_noop_fast80,$F/eval/ppo_noop_regen,$F/eval/ppo_noop_fast120,$R/oracle,$R/sync] \
+    names=[event,ppo_noop,ppo_noop_fast,ppo_noop_fast80,ppo_noop_regen,ppo_noop_fast120,oracle,sync] baseline=event metric=$m out=$F/compare$sfx.md
 done
 # the chosen run (ppo_noop_fast80) on 50 more seeds per task, 50-99, that no setting was compared on
 S="episodes=50 seed=50 workers=10 threads=2 cache=runs/eval_cache_noop noise_scale=0 timelines=false"
 cogwam-rl --no-progress evaluate checkpoint=$C/checkpoint gate=event $S out=$F/eval_seed50/event
-cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_fast gate=event $S out=$F/eval_seed50/ppo_noop_fast80
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop_fast_it80 gate=event $S out=$F/eval_seed50/ppo_noop_fast80
 cogwam-rl --no-progress evaluate checkpoint=$C/checkpoint gate=oracle $S out=$F/eval_seed50/oracle
 for m in success regen; do
   sfx=$([ $m = regen ] && echo _regen || echo "")
@@ -38,4 +42,5 @@ for m in success regen; do
     names=[event,ppo_noop_fast80,oracle] baseline=event metric=$m out=$F/compare_seed50$sfx.md
 done
 # runs/d300_<run>/{checkpoint,config.yaml,summary.json,history.jsonl,plots} -> $F/<run>/
-# (ppo_noop_fast = runs/d300_ppo_noop_fast_it40, ppo_noop_fast80 = runs/d300_ppo_noop_fast)
+# (ppo_noop_fast = runs/d300_ppo_noop_fast_it40, ppo_noop_fast80 = runs/d300_ppo_noop_fast_it80,
+# ppo_noop_fast120 = runs/d300_ppo_noop_fast). The evaluations ran into runs/ft_eval/ and were copied here.
