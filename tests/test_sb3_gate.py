@@ -67,6 +67,26 @@ def test_gate_env_matches_the_policy_rollout(checkpoint):
     assert rollout["next", *keys.STAGE_SSR].tolist() == pytest.approx(ssr)
 
 
+def test_gate_env_charges_noop_cost_on_updates_that_change_nothing(checkpoint):
+    """Always UPDATE: the reward is lower by ``noop_cost`` exactly where a later UPDATE wrote the carried
+    state back unchanged."""
+    plain = GateEnv(TASK, checkpoint, max_steps=SHORT, regen_cost=0.0)
+    costly = GateEnv(TASK, checkpoint, max_steps=SHORT, regen_cost=0.0, noop_cost=0.7)
+    plain.reset(seed=3)
+    costly.reset(seed=3)
+    done, charged = False, 0
+    while not done:
+        before = costly._td.select(*keys.SEM_STATE_KEYS, keys.N_DECISIONS).clone()
+        _, r_plain, *_ = plain.step(1)
+        _, r_costly, term, trunc, _ = costly.step(1)
+        after = costly._td
+        same = all(torch.equal(before.get(k), after.get(k)) for k in keys.SEM_STATE_KEYS)
+        noop = int(before.get(keys.N_DECISIONS)) > 0 and same
+        assert r_plain - r_costly == pytest.approx(0.7 * noop)
+        charged, done = charged + noop, term or trunc
+    assert charged > 0  # the untrained planner writes its state back unchanged: the cost is exercised
+
+
 def test_gate_net_round_trip_and_clear_errors(tmp_path):
     net = GateNet([8, 5, 2], "relu")
     save_gate_net(tmp_path / "g", net, source="test")
