@@ -350,7 +350,7 @@ def stale_steps(td: TensorDictBase) -> torch.Tensor:
 def noop_steps(td: TensorDictBase) -> torch.Tensor:
     """``[*B]`` bool: a no-op UPDATE. The decision was UPDATE, it was not the forced first one (root
     ``("semantic", "n_decisions")`` > 0), and the state the policy wrote to ``("next", "semantic", ...)``
-    equals the carried root state token for token. The evaluation's ``noop_updates`` counts the same
+    equals the carried root state token for token. The evaluation's ``noop_updates`` records these
     ticks."""
     decision = td.get(keys.GATE_DECISION, None)
     if decision is None:

@@ -48,7 +48,7 @@ import torch
 from tensordict import TensorDictBase
 
 from cogwam_rl import keys
-from cogwam_rl.envs.torchrl_env import make_torchrl_env
+from cogwam_rl.envs.torchrl_env import make_torchrl_env, noop_steps
 from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
 from cogwam_rl.labels import normalize
 from cogwam_rl.policy import TIMING_ACT, TIMING_DECIDE, TIMING_GENERATE
@@ -103,8 +103,7 @@ class _Episode:
         if self.semantic:  # the state the chunk was generated under (next = after the decision)
             subtask = self._text(nxt, keys.SEM_SUBTASK, keys.SEM_SUBTASK_LEN)
             memory = self._text(nxt, keys.SEM_MEMORY, keys.SEM_MEMORY_LEN)
-            carried = (self.memory[-1], self.subtask[-1]) if self.memory else None
-            if self.decisions[-1] == keys.UPDATE and carried == (memory, subtask):
+            if bool(noop_steps(td)):  # the reward's definition (gate fine-tuning's noop_cost)
                 self.noop.append(t)
             self.subtask.append(subtask)
             self.memory.append(memory)
