@@ -44,3 +44,9 @@ done
 # runs/d300_<run>/{checkpoint,config.yaml,summary.json,history.jsonl,plots} -> $F/<run>/
 # (ppo_noop_fast = runs/d300_ppo_noop_fast_it40, ppo_noop_fast80 = runs/d300_ppo_noop_fast_it80,
 # ppo_noop_fast120 = runs/d300_ppo_noop_fast). The evaluations ran into runs/ft_eval/ and were copied here.
+# the pretrained gate's baseline ran with threads=1, the fine-tuned gates with threads=2: the baseline again
+# with 2 threads, into a fresh cache (the cache key leaves out the thread count)
+cogwam-rl --no-progress evaluate checkpoint=$C/checkpoint gate=event episodes=50 workers=10 threads=2 \
+  cache=runs/eval_cache_t2 noise_scale=0 timelines=false out=$F/eval/event_threads2
+cogwam-rl compare evals=[$F/eval/event_threads2,$R/event_noop,$F/eval/ppo_noop_fast80] \
+  names=[event_threads2,event_threads1,ppo_noop_fast80] baseline=event_threads2 metric=regen out=$F/compare_threads_regen.md
