@@ -49,6 +49,17 @@ def check_common(cfg: FinetuneCommon) -> None:
         raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
 
 
+REWARD_COSTS = ("regen_cost", "stale_cost", "noop_cost", "needless_cost")
+"""The gate learners' reward costs (``StageProgressReward``), each ``>= 0``."""
+
+
+def check_costs(algo, extra: tuple[str, ...] = ()) -> None:
+    """Raises a ``ValueError`` naming every reward cost of ``algo`` (and ``extra`` fields) below 0."""
+    bad = [f"algo.{k}={getattr(algo, k)}" for k in (*REWARD_COSTS, *extra) if not getattr(algo, k) >= 0]
+    if bad:
+        raise ValueError(f"{', '.join(bad)}: must be >= 0")
+
+
 def fixed_settings(cfg: FinetuneCommon, algo) -> dict:
     """What a resumed run must share with the run it continues: the base checkpoint, tasks, variant,
     seed, the sampler noise (only where it is not the default 1, so older runs still resume) and every

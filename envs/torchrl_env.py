@@ -287,14 +287,21 @@ class StageProgressReward(Transform):
     """Replaces the base reward by stage progress over the tick, minus a cost per regeneration.
 
     ``reward = newly completed stages + 1 on success [+ dense_scale x in-stage shaping]
-    - regen_cost x UPDATE - stale_cost x stale - noop_cost x no-op``. Stage progress is read from
+    - regen_cost x UPDATE - stale_cost x stale - noop_cost x no-op - needless_cost x needless``. Stage
+    progress is read from
     ``("stage", "done")`` at the root (previous tick) and in ``next``; the decision from the policy's root
     ``("gate", "decision")``. *Stale*: the gate kept a carried subtask that is not the env's true subtask
     at this tick (the true stage advanced, the state did not). *No-op*: an UPDATE after the forced first
     one whose regenerated state (the policy's ``("next", "semantic", ...)``) equals the carried one, a
-    regeneration that changed nothing (see :func:`noop_steps`). Apply it on the outer env: inside
-    ``ParallelEnv`` workers the policy's root keys are not visible. ``regen_cost`` may be changed between
-    steps (a Lagrange multiplier does).
+    regeneration that changed nothing (see :func:`noop_steps`). *Needless*: an UPDATE that no true
+    transition asked for, the evaluation's ``needless_per_episode`` (see :func:`needless_steps`). Stale and
+    needless read the sim's true stages, privileged information that the simulator gives fine-tuning and
+    that inference never sees. Apply it on the outer env: inside ``ParallelEnv`` workers the policy's root
+    keys are not visible. ``regen_cost`` may be changed between steps (a Lagrange multiplier does).
+
+    The needless cost needs the true stage count at each env's last UPDATE; the transform keeps it
+    (``stage_at_update``, one entry per env) and each episode's forced first UPDATE sets it afresh.
+    ``needless_total`` counts the needless UPDATEs it has charged, for logs.
     """
 
     def __init__(
@@ -303,10 +310,14 @@ class StageProgressReward(Transform):
         dense_scale: float = 0.0,
         stale_cost: float = 0.0,
         noop_cost: float = 0.0,
+        needless_cost: float = 0.0,
     ) -> None:
         super().__init__(in_keys=[keys.STAGE_DONE, keys.STAGE_SUCCESS], out_keys=[keys.REWARD])
         self.regen_cost, self.dense_scale = float(regen_cost), float(dense_scale)
         self.stale_cost, self.noop_cost = float(stale_cost), float(noop_cost)
+        self.needless_cost = float(needless_cost)
+        self.stage_at_update: torch.Tensor | None = None
+        self.needless_total = 0
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
         prev_done = tensordict.get(keys.STAGE_DONE)
@@ -325,6 +336,10 @@ class StageProgressReward(Transform):
             reward = reward - self.stale_cost * stale_steps(tensordict).float()
         if self.noop_cost:
             reward = reward - self.noop_cost * noop_steps(tensordict).float()
+        if self.needless_cost:
+            needless, self.stage_at_update = needless_steps(tensordict, self.stage_at_update)
+            self.needless_total += int(needless.sum())
+            reward = reward - self.needless_cost * needless.float()
         next_tensordict.set(keys.REWARD, reward.unsqueeze(-1))
         return next_tensordict
 
@@ -356,6 +371,29 @@ def noop_steps(td: TensorDictBase) -> torch.Tensor:
     if decision is None:
         raise KeyError(f"noop_cost needs the policy's {keys.GATE_DECISION}")
     return (decision == keys.UPDATE) & (td.get(keys.N_DECISIONS) > 0) & state_unchanged(td)
+
+
+def needless_steps(
+    td: TensorDictBase, stage_at_update: torch.Tensor | None
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """``([*B] bool, [*B] long)``: the needless UPDATEs of a tick and the stage counts to carry to the next.
+
+    An UPDATE is needed when it is the forced first one (root ``("semantic", "n_decisions")`` == 0) or the
+    first since the true stage count (root ``("stage", "done")``) changed, the evaluation's
+    :func:`cogwam_rl.algos.eval.metrics.needless_updates`; any other UPDATE is needless.
+    ``stage_at_update`` holds each env's true stage count at its last UPDATE (None, or another shape:
+    unknown, so that no UPDATE is charged before the env's first). Returns it updated by this tick's
+    UPDATEs.
+    """
+    decision = td.get(keys.GATE_DECISION, None)
+    if decision is None:
+        raise KeyError(f"needless_cost needs the policy's {keys.GATE_DECISION}")
+    stage = td.get(keys.STAGE_DONE).sum(-1)
+    if stage_at_update is None or stage_at_update.shape != stage.shape:
+        stage_at_update = torch.full_like(stage, -1)
+    update = decision == keys.UPDATE
+    needless = update & (td.get(keys.N_DECISIONS) > 0) & (stage == stage_at_update)
+    return needless, torch.where(update, stage, stage_at_update)
 
 
 def policy_env_kwargs(policy, variant: str = "std", max_steps: int = 0) -> dict:
@@ -410,6 +448,7 @@ def make_torchrl_env(
     dense_scale: float = 0.0,
     stale_cost: float = 0.0,
     noop_cost: float = 0.0,
+    needless_cost: float = 0.0,
     expert_relabel: bool = False,
     beta: float = 0.0,
     mp_start_method: str | None = None,
@@ -429,6 +468,7 @@ def make_torchrl_env(
         dense_scale: weight of the in-stage shaping term (0 = stage reward only).
         stale_cost: reward cost per KEEP on a stale state (see :class:`StageProgressReward`).
         noop_cost: reward cost per UPDATE that wrote the carried state back unchanged (:func:`noop_steps`).
+        needless_cost: reward cost per UPDATE that no true transition asked for (:func:`needless_steps`).
         expert_relabel / beta: DAgger relabelling and mixing in every env (see :class:`CogWAMTorchEnv`;
             :func:`set_beta` changes ``beta`` later).
         mp_start_method: ``ParallelEnv`` worker start method (TorchRL's default when None; ``"spawn"``
@@ -466,7 +506,11 @@ def make_torchrl_env(
     env.append_transform(make_tensordict_primer(tokenizer, tuple(base.batch_size)))
     env.append_transform(
         StageProgressReward(
-            regen_cost=regen_cost, dense_scale=dense_scale, stale_cost=stale_cost, noop_cost=noop_cost
+            regen_cost=regen_cost,
+            dense_scale=dense_scale,
+            stale_cost=stale_cost,
+            noop_cost=noop_cost,
+            needless_cost=needless_cost,
         )
     )
     env.tokenizer = tokenizer

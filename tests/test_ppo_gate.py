@@ -20,7 +20,8 @@ from cogwam_rl.algos.ppo_gate import (
     kl_to_reference,
     make_gate_actor,
 )
-from cogwam_rl.envs.torchrl_env import make_torchrl_env, noop_steps, policy_env_kwargs
+from cogwam_rl.algos.eval.metrics import needless_updates
+from cogwam_rl.envs.torchrl_env import make_torchrl_env, needless_steps, noop_steps, policy_env_kwargs
 from cogwam_rl.gates import ActorGate
 from cogwam_rl.policy import load_policy, make_policy, save_policy
 from cogwam_rl.semantic_state import decode_state
@@ -170,6 +171,96 @@ def test_noop_steps_match_the_decoded_states_of_a_real_rollout(checkpoint):
     assert later == 4  # sync: every decision after the first is an UPDATE
 
 
+def _tick(decision, n_decisions, stage, stages=4) -> TensorDict:
+    done = torch.zeros(len(stage), stages, dtype=torch.bool)
+    for i, n in enumerate(stage):
+        done[i, :n] = True
+    return TensorDict(
+        {
+            keys.GATE_DECISION: torch.tensor(decision),
+            keys.N_DECISIONS: torch.tensor(n_decisions),
+            keys.STAGE_DONE: done,
+        },
+        batch_size=[len(stage)],
+    )
+
+
+def test_needless_steps_known_answer():
+    U, K = keys.UPDATE, keys.KEEP
+    stage = [0, 0, 1, 1, 1, 2, 2]  # boundaries at ticks 2 and 5
+    decision = [U, U, K, U, U, K, U]
+    carried, flags = None, []
+    for t, (d, n) in enumerate(zip(decision, stage, strict=True)):
+        needless, carried = needless_steps(_tick([d], [t], [n]), carried)
+        flags.append(bool(needless))
+    # tick 0 forced; 1 nothing changed; 3 answers the boundary at 2; 4 nothing since 3; 6 answers 5
+    assert flags == [False, True, False, False, True, False, False]
+    assert sum(flags) == needless_updates([2, 5], [0, 1, 3, 4, 6])
+    with pytest.raises(KeyError, match="needless_cost needs"):
+        needless_steps(_tick([U], [1], [0]).exclude(keys.GATE_DECISION), None)
+
+
+def test_needless_steps_agree_with_the_evaluations_count_across_episodes():
+    """Random episodes back to back in a batch of envs: the tick-by-tick flags sum, per episode, to the
+    evaluation's ``needless_updates`` on the episode's boundaries and UPDATE ticks."""
+    gen = torch.Generator().manual_seed(0)
+    envs, ticks = 6, 40
+    stage, n_dec = [0] * envs, [0] * envs
+    episodes = [[{"stages": [], "updates": [], "flags": 0}] for _ in range(envs)]
+    carried = None
+    for _ in range(ticks):
+        decision = []
+        for i in range(envs):
+            ep = episodes[i][-1]
+            if n_dec[i] and torch.rand(1, generator=gen) < 0.15:  # the episode ended: a reset
+                stage[i], n_dec[i] = 0, 0
+                episodes[i].append(ep := {"stages": [], "updates": [], "flags": 0})
+            elif n_dec[i] and torch.rand(1, generator=gen) < 0.3:
+                stage[i] = min(4, stage[i] + 1)
+            d = keys.UPDATE if n_dec[i] == 0 or torch.rand(1, generator=gen) < 0.5 else keys.KEEP
+            ep["stages"].append(stage[i])
+            if d == keys.UPDATE:
+                ep["updates"].append(len(ep["stages"]) - 1)
+            decision.append(d)
+        needless, carried = needless_steps(_tick(decision, list(n_dec), list(stage)), carried)
+        for i in range(envs):
+            episodes[i][-1]["flags"] += int(needless[i])
+            n_dec[i] += 1
+    checked = 0
+    for ep in (e for env in episodes for e in env):
+        s = ep["stages"]
+        boundaries = [t for t in range(1, len(s)) if s[t] != s[t - 1]]
+        assert ep["flags"] == needless_updates(boundaries, ep["updates"])
+        checked += ep["flags"]
+    assert checked > 10  # the comparison saw needless UPDATEs
+
+
+def test_needless_cost_charges_the_updates_no_stage_change_asked_for():
+    """Always UPDATE on a real env with zero actions: ``sequence_press`` completes its observe stage at
+    control step 10 (seen at tick 1), so only that UPDATE (and the forced first one) goes uncharged."""
+    plain = make_torchrl_env(TASKS[0], max_episode_steps=60)
+    costly = make_torchrl_env(TASKS[0], needless_cost=0.6, max_episode_steps=60)
+    tds = [env.reset(seed=5) for env in (plain, costly)]
+    stages, diffs = [], []
+    for t in range(6):
+        rewards = []
+        for i, env in enumerate((plain, costly)):
+            td = tds[i]
+            td.set(keys.ACTION, torch.zeros(env.policy_spec.horizon, 12))
+            td.set(keys.GATE_DECISION, torch.tensor(keys.UPDATE))
+            td.set(keys.N_DECISIONS, torch.full_like(td.get(keys.N_DECISIONS), t))
+            out = env.step(td)
+            rewards.append(float(out["next", "reward"]))
+            tds[i] = env.step_mdp(out)
+        stages.append(int(td.get(keys.STAGE_DONE).sum()))
+        diffs.append(rewards[0] - rewards[1])
+    boundaries = [t for t in range(1, 6) if stages[t] != stages[t - 1]]
+    assert boundaries, "the observe stage never completed: the test does not exercise a needed UPDATE"
+    expected = [0.6 * (t > 0 and t not in boundaries) for t in range(6)]
+    assert diffs == pytest.approx(expected)
+    assert costly.transform[-1].needless_total == needless_updates(boundaries, list(range(6)))
+
+
 def test_kl_to_reference_known_answers():
     logits = torch.tensor([[0.0, 0.0], [2.0, -1.0]])
     assert float(kl_to_reference(logits, logits)) == pytest.approx(0.0, abs=1e-7)
@@ -203,6 +294,15 @@ def test_finetune_trains_only_the_gate_and_writes_a_loadable_checkpoint(checkpoi
     assert (out / "plots" / "finetune.png").is_file() and (out / "config.yaml").is_file()
     assert list((out / "logs").rglob("*.csv")), "the TorchRL CSV logger wrote nothing"
     assert load_policy(out).gate.spec == "event"
+
+
+def test_finetune_with_needless_cost_logs_the_rewards_own_count(checkpoint, tmp_path):
+    rows = finetune(_cfg(checkpoint, tmp_path, iterations=2, needless_cost=0.5), progress=False)["history"]
+    shares = [r["needless_share"] for r in rows]
+    assert all(0.0 <= s <= r["update_share"] + 1e-9 for s, r in zip(shares, rows, strict=True)), shares
+    assert "needless_share" not in finetune(_cfg(checkpoint, tmp_path / "plain", iterations=1), progress=False)[
+        "history"
+    ][0]
 
 
 def test_budgeted_variant_moves_the_cost_by_the_measured_regenerations(checkpoint, tmp_path):
@@ -255,6 +355,8 @@ def test_bad_configs_name_the_option(checkpoint, tmp_path):
         finetune(PPOGateConfig(), progress=False)
     with pytest.raises(ValueError, match=r"algo.noop_cost=-0.1: must be >= 0"):
         finetune(_cfg(checkpoint, tmp_path, noop_cost=-0.1), progress=False)
+    with pytest.raises(ValueError, match=r"algo.needless_cost=-1.0, algo.kl_coef=-0.5: must be >= 0"):
+        finetune(_cfg(checkpoint, tmp_path, needless_cost=-1.0, kl_coef=-0.5), progress=False)
     bad = _cfg(checkpoint, tmp_path)
     bad.noise_scale = -1.0
     with pytest.raises(ValueError, match="noise_scale must be >= 0"):

@@ -87,6 +87,27 @@ def test_gate_env_charges_noop_cost_on_updates_that_change_nothing(checkpoint):
     assert charged > 0  # the untrained planner writes its state back unchanged: the cost is exercised
 
 
+def test_gate_env_charges_needless_cost_on_updates_no_stage_change_asked_for(checkpoint):
+    """Always UPDATE: the reward is lower by ``needless_cost`` on every later UPDATE except the first one
+    after the true stage count changed (the evaluation's ``needless_updates``)."""
+    plain = GateEnv(TASK, checkpoint, max_steps=SHORT, regen_cost=0.0)
+    costly = GateEnv(TASK, checkpoint, max_steps=SHORT, regen_cost=0.0, needless_cost=0.5)
+    plain.reset(seed=3)
+    costly.reset(seed=3)
+    done, stages, diffs = False, [], []
+    while not done:
+        stages.append(int(costly._td.get(keys.STAGE_DONE).sum()))
+        _, r_plain, *_ = plain.step(1)
+        _, r_costly, term, trunc, _ = costly.step(1)
+        diffs.append(r_plain - r_costly)
+        done = term or trunc
+    boundaries = [t for t in range(1, len(stages)) if stages[t] != stages[t - 1]]
+    assert boundaries  # sequence_press observes the order at control step 10
+    assert diffs == pytest.approx([0.5 * (t > 0 and t not in boundaries) for t in range(len(stages))])
+    with pytest.raises(ValueError, match=r"algo.needless_cost=-0.5: must be >= 0"):
+        finetune(SB3GateConfig(checkpoint=str(checkpoint), tasks=[TASK], algo=SB3GateAlgo(needless_cost=-0.5)))
+
+
 def test_gate_net_round_trip_and_clear_errors(tmp_path):
     net = GateNet([8, 5, 2], "relu")
     save_gate_net(tmp_path / "g", net, source="test")

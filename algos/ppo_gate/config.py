@@ -28,6 +28,11 @@ class PPOGateAlgo:
         noop_cost: reward cost per UPDATE that wrote the carried state back unchanged, a regeneration that
             changed nothing (0 = off; :func:`cogwam_rl.envs.torchrl_env.noop_steps`). Unlike
             ``regen_cost`` it spares the UPDATEs that change the state.
+        needless_cost: reward cost per UPDATE that no true transition asked for: neither the forced
+            first one nor the first since the sim's true stage count changed (0 = off;
+            :func:`cogwam_rl.envs.torchrl_env.needless_steps`, the evaluation's ``needless_per_episode``).
+            Privileged sim truth, like ``stale_cost``; the two together reward the ``oracle`` gate's
+            decisions.
         dense_scale: weight of the in-stage shaping reward (0 = stage progress only).
         budget: > 0 turns on the budgeted variant: a target of regenerations per episode, enforced by a
             Lagrange multiplier that replaces ``regen_cost`` (``lambda += lagrange_lr x (regen/episode -
@@ -55,6 +60,7 @@ class PPOGateAlgo:
     regen_cost: float = 0.05
     stale_cost: float = 0.0
     noop_cost: float = 0.0
+    needless_cost: float = 0.0
     dense_scale: float = 0.0
     budget: float = 0.0
     lagrange_lr: float = 0.05

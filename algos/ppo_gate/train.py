@@ -7,7 +7,8 @@ Data flow of one iteration:
    over KEEP/UPDATE whose logits are the pretrained decision head on ``("gate", "features")``. The policy
    records the features, the decision and its log-probability; the env's :class:`StageProgressReward`
    gives stage progress minus ``regen_cost`` per UPDATE (and optionally a staleness cost, and
-   ``noop_cost`` per UPDATE that wrote the carried state back unchanged).
+   ``noop_cost`` per UPDATE that wrote the carried state back unchanged, ``needless_cost`` per UPDATE that
+   no true stage change asked for).
 2. ``("next", "gate", "features")`` is filled from the next step's root features (one extra batched
    ``decide`` for trajectory ends), then TorchRL's ``GAE`` (``shifted=False``, ``deactivate_vmap=True``)
    computes advantages with a value head on the same features.
@@ -44,7 +45,7 @@ from cogwam_rl.gates import ActorGate
 from cogwam_rl.policy import CogWAMPolicy, load_policy
 from cogwam_rl.seeds import seed_for
 
-from ..finetune_config import check_common, check_resumable, fixed_settings
+from ..finetune_config import check_common, check_costs, check_resumable, fixed_settings
 from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
 from .config import PPOGateConfig
 
@@ -184,11 +185,7 @@ def _check_config(cfg: PPOGateConfig) -> None:
             f"algo.frames_per_batch={a.frames_per_batch} must be a positive multiple of "
             f"algo.num_envs={a.num_envs}"
         )
-    costs = {"regen_cost": a.regen_cost, "stale_cost": a.stale_cost, "noop_cost": a.noop_cost}
-    costs.update(budget=a.budget, kl_coef=a.kl_coef)
-    bad = [f"algo.{k}={v}" for k, v in costs.items() if not v >= 0]
-    if bad:
-        raise ValueError(f"{', '.join(bad)}: must be >= 0")
+    check_costs(a, extra=("budget", "kl_coef"))
 
 
 def _fixed(cfg: PPOGateConfig) -> dict:
@@ -275,6 +272,7 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
         regen_cost=cost,
         stale_cost=a.stale_cost,
         noop_cost=a.noop_cost,
+        needless_cost=a.needless_cost,
         dense_scale=a.dense_scale,
         **env_kwargs(policy, cfg.variant, cfg.max_steps),
     )
@@ -322,12 +320,16 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
     collector.set_seed(seed_for("finetune", 1000 * cfg.seed + start))
     bar = progress_bar(progress, a.iterations, f"finetune {a.name}", initial=start)
     t0 = time.perf_counter()
-    it = start
+    it, needless_seen = start, 0
     try:
         for data in collector:
             it += 1
             t_collect = time.perf_counter()
             stats = batch_stats(data)
+            if a.needless_cost:  # the reward's own count, which carries each env's last UPDATE across batches
+                later = int((data.get(keys.N_DECISIONS) > 0).sum())
+                stats["needless_share"] = (reward_tf.needless_total - needless_seen) / max(1, later)
+                needless_seen = reward_tf.needless_total
             if "decisions_per_episode" in stats:
                 mean_dec = (
                     stats["decisions_per_episode"]

@@ -29,7 +29,7 @@ from cogwam_rl.gate_net import GateNet, save_gate_net
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 
-from ..finetune_config import FinetuneCommon, check_common
+from ..finetune_config import FinetuneCommon, check_common, check_costs
 from ..runlog import History, log_row, make_logger, progress_bar
 
 LEARNERS = ("PPO", "A2C", "DQN")
@@ -44,7 +44,7 @@ class SB3GateAlgo:
     learning_rate, gamma: the learner's.
     n_steps: PPO / A2C rollout length per env.
     batch_size: PPO / DQN minibatch.
-    regen_cost / stale_cost / noop_cost: reward costs of the ``GateEnv``.
+    regen_cost / stale_cost / noop_cost / needless_cost: reward costs of the ``GateEnv``.
     """
 
     name: str = "sb3"
@@ -58,6 +58,7 @@ class SB3GateAlgo:
     regen_cost: float = 0.05
     stale_cost: float = 0.0
     noop_cost: float = 0.0
+    needless_cost: float = 0.0
 
 
 @dataclass
@@ -91,6 +92,7 @@ def export_gate(model, learner: str) -> tuple[GateNet, str]:
 
 def _check(cfg: SB3GateConfig) -> None:
     check_common(cfg)
+    check_costs(cfg.algo)
     if cfg.algo.learner not in LEARNERS:
         raise ValueError(f"unknown algo.learner {cfg.algo.learner!r}; valid: {', '.join(LEARNERS)}")
     if cfg.algo.total_timesteps < 1 or cfg.algo.n_steps < 1 or cfg.algo.batch_size < 1:
@@ -153,6 +155,7 @@ def finetune(cfg: SB3GateConfig, progress: bool = True) -> dict:
                 regen_cost=a.regen_cost,
                 stale_cost=a.stale_cost,
                 noop_cost=a.noop_cost,
+                needless_cost=a.needless_cost,
                 seed=base_seed + 100 * i,
             )
         )

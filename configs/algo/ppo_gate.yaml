@@ -19,6 +19,7 @@ value_hidden: 64
 regen_cost: 0.05          # reward cost per UPDATE (stage progress: +1 per stage, +1 on success)
 stale_cost: 0.0           # reward cost per KEEP while the carried subtask is not the true one
 noop_cost: 0.0            # reward cost per UPDATE that wrote the carried state back unchanged
+needless_cost: 0.0        # reward cost per UPDATE that no true stage change asked for (sim truth)
 dense_scale: 0.0
 budget: 0.0               # > 0: target regenerations per episode (Lagrange multiplier replaces regen_cost)
 lagrange_lr: 0.05

@@ -11,3 +11,4 @@ batch_size: 64            # PPO / DQN minibatch
 regen_cost: 0.05
 stale_cost: 0.0
 noop_cost: 0.0            # reward cost per UPDATE that wrote the carried state back unchanged
+needless_cost: 0.0        # reward cost per UPDATE that no true stage change asked for (sim truth)
