@@ -49,7 +49,7 @@ def check_common(cfg: FinetuneCommon) -> None:
         raise ValueError(f"noise_scale must be >= 0, got {cfg.noise_scale}")
 
 
-REWARD_COSTS = ("regen_cost", "stale_cost", "noop_cost", "needless_cost")
+REWARD_COSTS = ("regen_cost", "stale_cost", "noop_cost", "needless_cost", "late_cost")
 """The gate learners' reward costs (``StageProgressReward``), each ``>= 0``."""
 
 

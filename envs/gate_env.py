@@ -9,7 +9,7 @@ episode is a forced UPDATE whatever the action (there is no state to keep); ``in
 Reward: :class:`~cogwam_rl.envs.torchrl_env.StageProgressReward`, i.e. +1 per newly completed stage, +1 on
 success, minus ``regen_cost`` per UPDATE (and ``stale_cost`` per KEEP on a stale state, ``noop_cost`` per
 UPDATE that wrote the carried state back unchanged, ``needless_cost`` per UPDATE that no true transition
-asked for).
+asked for, ``late_cost`` per KEEP while one waits for its UPDATE).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ class GateEnv(gym.Env):
     checkpoint: the policy (run folder, checkpoint folder, or a loaded ``CogWAMPolicy``).
     variant: task variant.
     max_steps: control-step limit of an episode (0 = the task's).
-    regen_cost / stale_cost / noop_cost / needless_cost: reward costs (see the module docs).
+    regen_cost / stale_cost / noop_cost / needless_cost / late_cost: reward costs (see the module docs).
     seed: seed of the first reset when ``reset`` gets none.
     """
 
@@ -44,6 +44,7 @@ class GateEnv(gym.Env):
         stale_cost: float = 0.0,
         noop_cost: float = 0.0,
         needless_cost: float = 0.0,
+        late_cost: float = 0.0,
         seed: int | None = None,
     ) -> None:
         from cogwam_rl.policy import CogWAMPolicy, load_policy
@@ -62,6 +63,7 @@ class GateEnv(gym.Env):
             stale_cost=stale_cost,
             noop_cost=noop_cost,
             needless_cost=needless_cost,
+            late_cost=late_cost,
             **policy_env_kwargs(self.policy, variant, max_steps),
         )
         d = self.policy.cfg.d_model

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 import torch
@@ -287,21 +288,23 @@ class StageProgressReward(Transform):
     """Replaces the base reward by stage progress over the tick, minus a cost per regeneration.
 
     ``reward = newly completed stages + 1 on success [+ dense_scale x in-stage shaping]
-    - regen_cost x UPDATE - stale_cost x stale - noop_cost x no-op - needless_cost x needless``. Stage
-    progress is read from
+    - regen_cost x UPDATE - stale_cost x stale - noop_cost x no-op - needless_cost x needless - late_cost x
+    late``. Stage progress is read from
     ``("stage", "done")`` at the root (previous tick) and in ``next``; the decision from the policy's root
     ``("gate", "decision")``. *Stale*: the gate kept a carried subtask that is not the env's true subtask
     at this tick (the true stage advanced, the state did not). *No-op*: an UPDATE after the forced first
     one whose regenerated state (the policy's ``("next", "semantic", ...)``) equals the carried one, a
     regeneration that changed nothing (see :func:`noop_steps`). *Needless*: an UPDATE that no true
-    transition asked for, the evaluation's ``needless_per_episode`` (see :func:`needless_steps`). Stale and
-    needless read the sim's true stages, privileged information that the simulator gives fine-tuning and
-    that inference never sees. Apply it on the outer env: inside ``ParallelEnv`` workers the policy's root
+    transition asked for, the evaluation's ``needless_per_episode``. *Late*: a KEEP while a true stage
+    change has not yet been answered by an UPDATE, one per tick of the evaluation's transition delay (both
+    :func:`oracle_errors`: the two ways a gate departs from the ``oracle`` gate's decisions). Stale,
+    needless and late read the sim's true stages, privileged information that the simulator gives
+    fine-tuning and that inference never sees. Apply it on the outer env: inside ``ParallelEnv`` workers the policy's root
     keys are not visible. ``regen_cost`` may be changed between steps (a Lagrange multiplier does).
 
-    The needless cost needs the true stage count at each env's last UPDATE; the transform keeps it
-    (``stage_at_update``, one entry per env) and each episode's forced first UPDATE sets it afresh.
-    ``needless_total`` counts the needless UPDATEs it has charged, for logs.
+    The needless and late costs need the true stage count at each env's last UPDATE; the transform keeps
+    it (``stage_at_update``, one entry per env) and each episode's forced first UPDATE sets it afresh.
+    ``needless_total`` and ``late_total`` count the ticks it has charged, for logs.
     """
 
     def __init__(
@@ -311,13 +314,14 @@ class StageProgressReward(Transform):
         stale_cost: float = 0.0,
         noop_cost: float = 0.0,
         needless_cost: float = 0.0,
+        late_cost: float = 0.0,
     ) -> None:
         super().__init__(in_keys=[keys.STAGE_DONE, keys.STAGE_SUCCESS], out_keys=[keys.REWARD])
         self.regen_cost, self.dense_scale = float(regen_cost), float(dense_scale)
         self.stale_cost, self.noop_cost = float(stale_cost), float(noop_cost)
-        self.needless_cost = float(needless_cost)
+        self.needless_cost, self.late_cost = float(needless_cost), float(late_cost)
         self.stage_at_update: torch.Tensor | None = None
-        self.needless_total = 0
+        self.needless_total = self.late_total = 0
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
         prev_done = tensordict.get(keys.STAGE_DONE)
@@ -336,10 +340,12 @@ class StageProgressReward(Transform):
             reward = reward - self.stale_cost * stale_steps(tensordict).float()
         if self.noop_cost:
             reward = reward - self.noop_cost * noop_steps(tensordict).float()
-        if self.needless_cost:
-            needless, self.stage_at_update = needless_steps(tensordict, self.stage_at_update)
-            self.needless_total += int(needless.sum())
-            reward = reward - self.needless_cost * needless.float()
+        if self.needless_cost or self.late_cost:
+            errors = oracle_errors(tensordict, self.stage_at_update)
+            self.stage_at_update = errors.stage_at_update
+            self.needless_total += int(errors.needless.sum()) if self.needless_cost else 0
+            self.late_total += int(errors.late.sum()) if self.late_cost else 0
+            reward = reward - self.needless_cost * errors.needless.float() - self.late_cost * errors.late.float()
         next_tensordict.set(keys.REWARD, reward.unsqueeze(-1))
         return next_tensordict
 
@@ -373,27 +379,42 @@ def noop_steps(td: TensorDictBase) -> torch.Tensor:
     return (decision == keys.UPDATE) & (td.get(keys.N_DECISIONS) > 0) & state_unchanged(td)
 
 
-def needless_steps(
-    td: TensorDictBase, stage_at_update: torch.Tensor | None
-) -> tuple[torch.Tensor, torch.Tensor]:
-    """``([*B] bool, [*B] long)``: the needless UPDATEs of a tick and the stage counts to carry to the next.
+class OracleErrors(NamedTuple):
+    """What :func:`oracle_errors` returns: ``[*B]`` bool flags of one tick, and the carried stage counts."""
+
+    needless: torch.Tensor
+    """an UPDATE that no true stage change asked for"""
+    late: torch.Tensor
+    """a KEEP while a true stage change waits for its UPDATE"""
+    stage_at_update: torch.Tensor
+    """each env's true stage count at its last UPDATE, this tick's included"""
+
+
+def oracle_errors(td: TensorDictBase, stage_at_update: torch.Tensor | None) -> OracleErrors:
+    """Where a tick's decisions depart from the ``oracle`` gate's, which UPDATEs exactly when the true
+    stage count (root ``("stage", "done")``) has changed since the last UPDATE.
 
     An UPDATE is needed when it is the forced first one (root ``("semantic", "n_decisions")`` == 0) or the
-    first since the true stage count (root ``("stage", "done")``) changed, the evaluation's
-    :func:`cogwam_rl.algos.eval.metrics.needless_updates`; any other UPDATE is needless.
-    ``stage_at_update`` holds each env's true stage count at its last UPDATE (None, or another shape:
-    unknown, so that no UPDATE is charged before the env's first). Returns it updated by this tick's
-    UPDATEs.
+    first since the true stage count changed, as in the evaluation's
+    :func:`cogwam_rl.algos.eval.metrics.needless_updates`; any other UPDATE is *needless*. A later KEEP
+    while the count differs from the one at the last UPDATE is *late*: one per tick of the evaluation's
+    transition delay. ``stage_at_update`` holds each env's true stage count at its last UPDATE (None, or
+    another shape: unknown, so that nothing is charged before the env's first UPDATE).
     """
     decision = td.get(keys.GATE_DECISION, None)
     if decision is None:
-        raise KeyError(f"needless_cost needs the policy's {keys.GATE_DECISION}")
+        raise KeyError(f"needless_cost / late_cost need the policy's {keys.GATE_DECISION}")
     stage = td.get(keys.STAGE_DONE).sum(-1)
     if stage_at_update is None or stage_at_update.shape != stage.shape:
         stage_at_update = torch.full_like(stage, -1)
-    update = decision == keys.UPDATE
-    needless = update & (td.get(keys.N_DECISIONS) > 0) & (stage == stage_at_update)
-    return needless, torch.where(update, stage, stage_at_update)
+    update, later = decision == keys.UPDATE, td.get(keys.N_DECISIONS) > 0
+    known = stage_at_update >= 0
+    moved = stage != stage_at_update
+    return OracleErrors(
+        needless=update & later & ~moved,
+        late=~update & later & known & moved,
+        stage_at_update=torch.where(update, stage, stage_at_update),
+    )
 
 
 def policy_env_kwargs(policy, variant: str = "std", max_steps: int = 0) -> dict:
@@ -449,6 +470,7 @@ def make_torchrl_env(
     stale_cost: float = 0.0,
     noop_cost: float = 0.0,
     needless_cost: float = 0.0,
+    late_cost: float = 0.0,
     expert_relabel: bool = False,
     beta: float = 0.0,
     mp_start_method: str | None = None,
@@ -468,7 +490,8 @@ def make_torchrl_env(
         dense_scale: weight of the in-stage shaping term (0 = stage reward only).
         stale_cost: reward cost per KEEP on a stale state (see :class:`StageProgressReward`).
         noop_cost: reward cost per UPDATE that wrote the carried state back unchanged (:func:`noop_steps`).
-        needless_cost: reward cost per UPDATE that no true transition asked for (:func:`needless_steps`).
+        needless_cost: reward cost per UPDATE that no true transition asked for (:func:`oracle_errors`).
+        late_cost: reward cost per KEEP while a true transition waits for its UPDATE (:func:`oracle_errors`).
         expert_relabel / beta: DAgger relabelling and mixing in every env (see :class:`CogWAMTorchEnv`;
             :func:`set_beta` changes ``beta`` later).
         mp_start_method: ``ParallelEnv`` worker start method (TorchRL's default when None; ``"spawn"``
@@ -511,6 +534,7 @@ def make_torchrl_env(
             stale_cost=stale_cost,
             noop_cost=noop_cost,
             needless_cost=needless_cost,
+            late_cost=late_cost,
         )
     )
     env.tokenizer = tokenizer

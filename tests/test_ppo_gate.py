@@ -20,8 +20,8 @@ from cogwam_rl.algos.ppo_gate import (
     kl_to_reference,
     make_gate_actor,
 )
-from cogwam_rl.algos.eval.metrics import needless_updates
-from cogwam_rl.envs.torchrl_env import make_torchrl_env, needless_steps, noop_steps, policy_env_kwargs
+from cogwam_rl.algos.eval.metrics import needless_updates, transition_delays
+from cogwam_rl.envs.torchrl_env import make_torchrl_env, noop_steps, oracle_errors, policy_env_kwargs
 from cogwam_rl.gates import ActorGate
 from cogwam_rl.policy import load_policy, make_policy, save_policy
 from cogwam_rl.semantic_state import decode_state
@@ -185,28 +185,33 @@ def _tick(decision, n_decisions, stage, stages=4) -> TensorDict:
     )
 
 
-def test_needless_steps_known_answer():
+def test_oracle_errors_known_answer():
     U, K = keys.UPDATE, keys.KEEP
     stage = [0, 0, 1, 1, 1, 2, 2]  # boundaries at ticks 2 and 5
     decision = [U, U, K, U, U, K, U]
-    carried, flags = None, []
+    carried, needless, late = None, [], []
     for t, (d, n) in enumerate(zip(decision, stage, strict=True)):
-        needless, carried = needless_steps(_tick([d], [t], [n]), carried)
-        flags.append(bool(needless))
+        errors = oracle_errors(_tick([d], [t], [n]), carried)
+        carried = errors.stage_at_update
+        needless.append(bool(errors.needless))
+        late.append(bool(errors.late))
     # tick 0 forced; 1 nothing changed; 3 answers the boundary at 2; 4 nothing since 3; 6 answers 5
-    assert flags == [False, True, False, False, True, False, False]
-    assert sum(flags) == needless_updates([2, 5], [0, 1, 3, 4, 6])
-    with pytest.raises(KeyError, match="needless_cost needs"):
-        needless_steps(_tick([U], [1], [0]).exclude(keys.GATE_DECISION), None)
+    assert needless == [False, True, False, False, True, False, False]
+    assert late == [False, False, True, False, False, True, False]  # the KEEPs at 2 and 5
+    assert sum(needless) == needless_updates([2, 5], [0, 1, 3, 4, 6])
+    assert sum(late) == sum(transition_delays([2, 5], [0, 1, 3, 4, 6])[0])  # 1 tick each
+    with pytest.raises(KeyError, match="needless_cost / late_cost need"):
+        oracle_errors(_tick([U], [1], [0]).exclude(keys.GATE_DECISION), None)
 
 
-def test_needless_steps_agree_with_the_evaluations_count_across_episodes():
-    """Random episodes back to back in a batch of envs: the tick-by-tick flags sum, per episode, to the
-    evaluation's ``needless_updates`` on the episode's boundaries and UPDATE ticks."""
+def test_oracle_errors_agree_with_the_evaluations_counts_across_episodes():
+    """Random episodes back to back in a batch of envs: per episode, the needless flags sum to the
+    evaluation's ``needless_updates`` on the episode's boundaries and UPDATE ticks, and a KEEP is late
+    exactly where a boundary lies after the last UPDATE."""
     gen = torch.Generator().manual_seed(0)
     envs, ticks = 6, 40
     stage, n_dec = [0] * envs, [0] * envs
-    episodes = [[{"stages": [], "updates": [], "flags": 0}] for _ in range(envs)]
+    episodes = [[{"stages": [], "updates": [], "flags": 0, "late": []}] for _ in range(envs)]
     carried = None
     for _ in range(ticks):
         decision = []
@@ -214,7 +219,7 @@ def test_needless_steps_agree_with_the_evaluations_count_across_episodes():
             ep = episodes[i][-1]
             if n_dec[i] and torch.rand(1, generator=gen) < 0.15:  # the episode ended: a reset
                 stage[i], n_dec[i] = 0, 0
-                episodes[i].append(ep := {"stages": [], "updates": [], "flags": 0})
+                episodes[i].append(ep := {"stages": [], "updates": [], "flags": 0, "late": []})
             elif n_dec[i] and torch.rand(1, generator=gen) < 0.3:
                 stage[i] = min(4, stage[i] + 1)
             d = keys.UPDATE if n_dec[i] == 0 or torch.rand(1, generator=gen) < 0.5 else keys.KEEP
@@ -222,43 +227,51 @@ def test_needless_steps_agree_with_the_evaluations_count_across_episodes():
             if d == keys.UPDATE:
                 ep["updates"].append(len(ep["stages"]) - 1)
             decision.append(d)
-        needless, carried = needless_steps(_tick(decision, list(n_dec), list(stage)), carried)
+        errors = oracle_errors(_tick(decision, list(n_dec), list(stage)), carried)
+        carried = errors.stage_at_update
         for i in range(envs):
-            episodes[i][-1]["flags"] += int(needless[i])
+            episodes[i][-1]["flags"] += int(errors.needless[i])
+            episodes[i][-1]["late"].append(bool(errors.late[i]))
             n_dec[i] += 1
-    checked = 0
+    checked = late_ticks = 0
     for ep in (e for env in episodes for e in env):
         s = ep["stages"]
         boundaries = [t for t in range(1, len(s)) if s[t] != s[t - 1]]
         assert ep["flags"] == needless_updates(boundaries, ep["updates"])
+        for t, late in enumerate(ep["late"]):
+            last = max(u for u in ep["updates"] if u <= t)
+            waiting = any(last < b <= t for b in boundaries)
+            assert late == (t not in ep["updates"] and waiting), (ep, t)
         checked += ep["flags"]
-    assert checked > 10  # the comparison saw needless UPDATEs
+        late_ticks += sum(ep["late"])
+    assert checked > 10 and late_ticks > 10  # the comparison saw both kinds
 
 
-def test_needless_cost_charges_the_updates_no_stage_change_asked_for():
-    """Always UPDATE on a real env with zero actions: ``sequence_press`` completes its observe stage at
-    control step 10 (seen at tick 1), so only that UPDATE (and the forced first one) goes uncharged."""
+def test_needless_and_late_costs_on_a_real_env():
+    """Zero actions on ``sequence_press``: the observe stage completes at control step 10, seen at tick 1.
+    UPDATE, KEEP, UPDATE, UPDATE, KEEP, KEEP: the KEEP at tick 1 is late (the transition waits), the UPDATE
+    at 2 answers it, the one at 3 is needless, the later KEEPs are what ``oracle`` does."""
     plain = make_torchrl_env(TASKS[0], max_episode_steps=60)
-    costly = make_torchrl_env(TASKS[0], needless_cost=0.6, max_episode_steps=60)
+    costly = make_torchrl_env(TASKS[0], needless_cost=0.6, late_cost=0.25, max_episode_steps=60)
+    decisions = [keys.UPDATE, keys.KEEP, keys.UPDATE, keys.UPDATE, keys.KEEP, keys.KEEP]
     tds = [env.reset(seed=5) for env in (plain, costly)]
     stages, diffs = [], []
-    for t in range(6):
+    for t, decision in enumerate(decisions):
         rewards = []
         for i, env in enumerate((plain, costly)):
             td = tds[i]
             td.set(keys.ACTION, torch.zeros(env.policy_spec.horizon, 12))
-            td.set(keys.GATE_DECISION, torch.tensor(keys.UPDATE))
+            td.set(keys.GATE_DECISION, torch.tensor(decision))
             td.set(keys.N_DECISIONS, torch.full_like(td.get(keys.N_DECISIONS), t))
             out = env.step(td)
             rewards.append(float(out["next", "reward"]))
             tds[i] = env.step_mdp(out)
         stages.append(int(td.get(keys.STAGE_DONE).sum()))
         diffs.append(rewards[0] - rewards[1])
-    boundaries = [t for t in range(1, 6) if stages[t] != stages[t - 1]]
-    assert boundaries, "the observe stage never completed: the test does not exercise a needed UPDATE"
-    expected = [0.6 * (t > 0 and t not in boundaries) for t in range(6)]
-    assert diffs == pytest.approx(expected)
-    assert costly.transform[-1].needless_total == needless_updates(boundaries, list(range(6)))
+    assert stages == [0, 1, 1, 1, 1, 1]
+    assert diffs == pytest.approx([0.0, 0.25, 0.0, 0.6, 0.0, 0.0])
+    reward = costly.transform[-1]
+    assert reward.needless_total == needless_updates([1], [0, 2, 3]) == 1 and reward.late_total == 1
 
 
 def test_kl_to_reference_known_answers():
@@ -297,9 +310,11 @@ def test_finetune_trains_only_the_gate_and_writes_a_loadable_checkpoint(checkpoi
 
 
 def test_finetune_with_needless_cost_logs_the_rewards_own_count(checkpoint, tmp_path):
-    rows = finetune(_cfg(checkpoint, tmp_path, iterations=2, needless_cost=0.5), progress=False)["history"]
-    shares = [r["needless_share"] for r in rows]
-    assert all(0.0 <= s <= r["update_share"] + 1e-9 for s, r in zip(shares, rows, strict=True)), shares
+    cfg = _cfg(checkpoint, tmp_path, iterations=2, needless_cost=0.5, late_cost=0.1)
+    rows = finetune(cfg, progress=False)["history"]
+    for r in rows:  # needless: a share of the later decisions that are UPDATEs; late: of those that are KEEPs
+        assert 0.0 <= r["needless_share"] <= r["update_share"] + 1e-9, r
+        assert 0.0 <= r["late_share"] <= 1.0 - r["update_share"] + 1e-9, r
     assert "needless_share" not in finetune(_cfg(checkpoint, tmp_path / "plain", iterations=1), progress=False)[
         "history"
     ][0]

@@ -30,9 +30,11 @@ class PPOGateAlgo:
             ``regen_cost`` it spares the UPDATEs that change the state.
         needless_cost: reward cost per UPDATE that no true transition asked for: neither the forced
             first one nor the first since the sim's true stage count changed (0 = off;
-            :func:`cogwam_rl.envs.torchrl_env.needless_steps`, the evaluation's ``needless_per_episode``).
-            Privileged sim truth, like ``stale_cost``; the two together reward the ``oracle`` gate's
-            decisions.
+            :func:`cogwam_rl.envs.torchrl_env.oracle_errors`, the evaluation's ``needless_per_episode``).
+        late_cost: reward cost per KEEP while a true stage change waits for its UPDATE, one per tick of the
+            transition delay (0 = off; :func:`~cogwam_rl.envs.torchrl_env.oracle_errors`). With
+            ``needless_cost`` it rewards the ``oracle`` gate's decisions. Both read privileged sim truth,
+            like ``stale_cost``.
         dense_scale: weight of the in-stage shaping reward (0 = stage progress only).
         budget: > 0 turns on the budgeted variant: a target of regenerations per episode, enforced by a
             Lagrange multiplier that replaces ``regen_cost`` (``lambda += lagrange_lr x (regen/episode -
@@ -61,6 +63,7 @@ class PPOGateAlgo:
     stale_cost: float = 0.0
     noop_cost: float = 0.0
     needless_cost: float = 0.0
+    late_cost: float = 0.0
     dense_scale: float = 0.0
     budget: float = 0.0
     lagrange_lr: float = 0.05

@@ -30,6 +30,8 @@ def plot_finetune(rows: list[dict], path: Path) -> Path | None:
     axes[1].plot(*series("noop_share"), color="C2", label="no-op UPDATE share")
     if any(r.get("needless_share") is not None for r in rows):
         axes[1].plot(*series("needless_share"), color="C3", label="needless UPDATE share")
+    if any(r.get("late_share") is not None for r in rows):
+        axes[1].plot(*series("late_share"), color="C4", label="late KEEP share")
     axes[1].legend(loc="upper left", fontsize="small")
     ax2 = axes[1].twinx()
     ax2.plot(*series("regen_per_episode"), color="C1", label="regen / episode")

@@ -8,7 +8,7 @@ Data flow of one iteration:
    records the features, the decision and its log-probability; the env's :class:`StageProgressReward`
    gives stage progress minus ``regen_cost`` per UPDATE (and optionally a staleness cost, and
    ``noop_cost`` per UPDATE that wrote the carried state back unchanged, ``needless_cost`` per UPDATE that
-   no true stage change asked for).
+   no true stage change asked for, ``late_cost`` per KEEP while one waits for its UPDATE).
 2. ``("next", "gate", "features")`` is filled from the next step's root features (one extra batched
    ``decide`` for trajectory ends), then TorchRL's ``GAE`` (``shifted=False``, ``deactivate_vmap=True``)
    computes advantages with a value head on the same features.
@@ -273,6 +273,7 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
         stale_cost=a.stale_cost,
         noop_cost=a.noop_cost,
         needless_cost=a.needless_cost,
+        late_cost=a.late_cost,
         dense_scale=a.dense_scale,
         **env_kwargs(policy, cfg.variant, cfg.max_steps),
     )
@@ -320,16 +321,16 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
     collector.set_seed(seed_for("finetune", 1000 * cfg.seed + start))
     bar = progress_bar(progress, a.iterations, f"finetune {a.name}", initial=start)
     t0 = time.perf_counter()
-    it, needless_seen = start, 0
+    it, seen = start, {"needless": 0, "late": 0}
     try:
         for data in collector:
             it += 1
             t_collect = time.perf_counter()
             stats = batch_stats(data)
-            if a.needless_cost:  # the reward's own count, which carries each env's last UPDATE across batches
-                later = int((data.get(keys.N_DECISIONS) > 0).sum())
-                stats["needless_share"] = (reward_tf.needless_total - needless_seen) / max(1, later)
-                needless_seen = reward_tf.needless_total
+            later = int((data.get(keys.N_DECISIONS) > 0).sum())
+            for kind in (k for k in seen if getattr(a, f"{k}_cost")):  # the reward's own counts, which
+                total = getattr(reward_tf, f"{kind}_total")  # carry each env's last UPDATE across batches
+                stats[f"{kind}_share"], seen[kind] = (total - seen[kind]) / max(1, later), total
             if "decisions_per_episode" in stats:
                 mean_dec = (
                     stats["decisions_per_episode"]

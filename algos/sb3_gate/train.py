@@ -44,7 +44,7 @@ class SB3GateAlgo:
     learning_rate, gamma: the learner's.
     n_steps: PPO / A2C rollout length per env.
     batch_size: PPO / DQN minibatch.
-    regen_cost / stale_cost / noop_cost / needless_cost: reward costs of the ``GateEnv``.
+    regen_cost / stale_cost / noop_cost / needless_cost / late_cost: reward costs of the ``GateEnv``.
     """
 
     name: str = "sb3"
@@ -59,6 +59,7 @@ class SB3GateAlgo:
     stale_cost: float = 0.0
     noop_cost: float = 0.0
     needless_cost: float = 0.0
+    late_cost: float = 0.0
 
 
 @dataclass
@@ -156,6 +157,7 @@ def finetune(cfg: SB3GateConfig, progress: bool = True) -> dict:
                 stale_cost=a.stale_cost,
                 noop_cost=a.noop_cost,
                 needless_cost=a.needless_cost,
+                late_cost=a.late_cost,
                 seed=base_seed + 100 * i,
             )
         )

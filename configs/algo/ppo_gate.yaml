@@ -20,6 +20,7 @@ regen_cost: 0.05          # reward cost per UPDATE (stage progress: +1 per stage
 stale_cost: 0.0           # reward cost per KEEP while the carried subtask is not the true one
 noop_cost: 0.0            # reward cost per UPDATE that wrote the carried state back unchanged
 needless_cost: 0.0        # reward cost per UPDATE that no true stage change asked for (sim truth)
+late_cost: 0.0            # reward cost per KEEP while a true stage change waits for its UPDATE (sim truth)
 dense_scale: 0.0
 budget: 0.0               # > 0: target regenerations per episode (Lagrange multiplier replaces regen_cost)
 lagrange_lr: 0.05

@@ -12,3 +12,4 @@ regen_cost: 0.05
 stale_cost: 0.0
 noop_cost: 0.0            # reward cost per UPDATE that wrote the carried state back unchanged
 needless_cost: 0.0        # reward cost per UPDATE that no true stage change asked for (sim truth)
+late_cost: 0.0            # reward cost per KEEP while a true stage change waits for its UPDATE (sim truth)
