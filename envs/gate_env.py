@@ -6,7 +6,7 @@ chunk inside, and the observation is the decision features of the next replannin
 slot's features, ``("gate", "features")``, that the decision head reads). The first decision of an
 episode is a forced UPDATE whatever the action (there is no state to keep); ``info["forced"]`` says so.
 
-Reward: :class:`~cogwam_rl.envs.torchrl_env.StageProgressReward`, i.e. +1 per newly completed stage, +1 on
+Reward: :class:`~cogwam_rl.envs.rewards.StageProgressReward`, i.e. +1 per newly completed stage, +1 on
 success, minus ``regen_cost`` per UPDATE (and ``stale_cost`` per KEEP on a stale state, ``noop_cost`` per
 UPDATE that wrote the carried state back unchanged, ``needless_cost`` per UPDATE that no true transition
 asked for, ``late_cost`` per KEEP while one waits for its UPDATE).

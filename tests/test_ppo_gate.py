@@ -11,6 +11,7 @@ from tensordict import TensorDict
 from torchrl.collectors import Collector
 
 from cogwam_rl import keys
+from cogwam_rl.algos.eval.metrics import needless_updates, transition_delays
 from cogwam_rl.algos.ppo_gate import (
     LagrangeCost,
     PPOGateAlgo,
@@ -20,8 +21,8 @@ from cogwam_rl.algos.ppo_gate import (
     kl_to_reference,
     make_gate_actor,
 )
-from cogwam_rl.algos.eval.metrics import needless_updates, transition_delays
-from cogwam_rl.envs.torchrl_env import make_torchrl_env, noop_steps, oracle_errors, policy_env_kwargs
+from cogwam_rl.envs.rewards import noop_steps, oracle_errors
+from cogwam_rl.envs.torchrl_env import make_torchrl_env, policy_env_kwargs
 from cogwam_rl.gates import ActorGate
 from cogwam_rl.policy import load_policy, make_policy, save_policy
 from cogwam_rl.semantic_state import decode_state
@@ -313,11 +314,10 @@ def test_finetune_with_needless_cost_logs_the_rewards_own_count(checkpoint, tmp_
     cfg = _cfg(checkpoint, tmp_path, iterations=2, needless_cost=0.5, late_cost=0.1)
     rows = finetune(cfg, progress=False)["history"]
     for r in rows:  # needless: a share of the later decisions that are UPDATEs; late: of those that are KEEPs
-        assert 0.0 <= r["needless_share"] <= r["update_share"] + 1e-9, r
-        assert 0.0 <= r["late_share"] <= 1.0 - r["update_share"] + 1e-9, r
-    assert "needless_share" not in finetune(_cfg(checkpoint, tmp_path / "plain", iterations=1), progress=False)[
-        "history"
-    ][0]
+        assert 0.0 <= r["needless_share"] <= r["update_share"] + 1e-6, r  # update_share is a float32 mean
+        assert 0.0 <= r["late_share"] <= 1.0 - r["update_share"] + 1e-6, r
+    plain = finetune(_cfg(checkpoint, tmp_path / "plain", iterations=1), progress=False)["history"][0]
+    assert "needless_share" not in plain and "late_share" not in plain
 
 
 def test_budgeted_variant_moves_the_cost_by_the_measured_regenerations(checkpoint, tmp_path):

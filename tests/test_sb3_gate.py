@@ -105,7 +105,8 @@ def test_gate_env_charges_needless_cost_on_updates_no_stage_change_asked_for(che
     assert boundaries  # sequence_press observes the order at control step 10
     assert diffs == pytest.approx([0.5 * (t > 0 and t not in boundaries) for t in range(len(stages))])
     with pytest.raises(ValueError, match=r"algo.needless_cost=-0.5: must be >= 0"):
-        finetune(SB3GateConfig(checkpoint=str(checkpoint), tasks=[TASK], algo=SB3GateAlgo(needless_cost=-0.5)))
+        bad = SB3GateAlgo(needless_cost=-0.5)
+        finetune(SB3GateConfig(checkpoint=str(checkpoint), tasks=[TASK], algo=bad))
 
 
 def test_gate_net_round_trip_and_clear_errors(tmp_path):

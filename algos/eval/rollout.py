@@ -48,7 +48,8 @@ import torch
 from tensordict import TensorDictBase
 
 from cogwam_rl import keys
-from cogwam_rl.envs.torchrl_env import make_torchrl_env, noop_steps
+from cogwam_rl.envs.rewards import noop_steps
+from cogwam_rl.envs.torchrl_env import make_torchrl_env
 from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
 from cogwam_rl.labels import normalize
 from cogwam_rl.policy import TIMING_ACT, TIMING_DECIDE, TIMING_GENERATE

@@ -26,13 +26,13 @@ class PPOGateAlgo:
         regen_cost: reward cost per UPDATE (the fixed-cost variant).
         stale_cost: reward cost per KEEP on a stale state (0 = off).
         noop_cost: reward cost per UPDATE that wrote the carried state back unchanged, a regeneration that
-            changed nothing (0 = off; :func:`cogwam_rl.envs.torchrl_env.noop_steps`). Unlike
+            changed nothing (0 = off; :func:`cogwam_rl.envs.rewards.noop_steps`). Unlike
             ``regen_cost`` it spares the UPDATEs that change the state.
         needless_cost: reward cost per UPDATE that no true transition asked for: neither the forced
             first one nor the first since the sim's true stage count changed (0 = off;
-            :func:`cogwam_rl.envs.torchrl_env.oracle_errors`, the evaluation's ``needless_per_episode``).
+            :func:`cogwam_rl.envs.rewards.oracle_errors`, the evaluation's ``needless_per_episode``).
         late_cost: reward cost per KEEP while a true stage change waits for its UPDATE, one per tick of the
-            transition delay (0 = off; :func:`~cogwam_rl.envs.torchrl_env.oracle_errors`). With
+            transition delay (0 = off; :func:`~cogwam_rl.envs.rewards.oracle_errors`). With
             ``needless_cost`` it rewards the ``oracle`` gate's decisions. Both read privileged sim truth,
             like ``stale_cost``.
         dense_scale: weight of the in-stage shaping reward (0 = stage progress only).

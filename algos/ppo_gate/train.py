@@ -39,7 +39,8 @@ from cogwam_rl import keys
 from cogwam_rl.atomic import write_json_atomic, write_text_atomic
 from cogwam_rl.checkpoint import load_extra, save_checkpoint
 from cogwam_rl.config import to_yaml
-from cogwam_rl.envs.torchrl_env import make_torchrl_env, noop_steps
+from cogwam_rl.envs.rewards import noop_steps
+from cogwam_rl.envs.torchrl_env import make_torchrl_env
 from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
 from cogwam_rl.gates import ActorGate
 from cogwam_rl.policy import CogWAMPolicy, load_policy
