@@ -50,3 +50,47 @@ cogwam-rl --no-progress evaluate checkpoint=$C/checkpoint gate=event episodes=50
   cache=runs/eval_cache_t2 noise_scale=0 timelines=false out=$F/eval/event_threads2
 cogwam-rl compare evals=[$F/eval/event_threads2,$R/event_noop,$F/eval/ppo_noop_fast80] \
   names=[event_threads2,event_threads1,ppo_noop_fast80] baseline=event_threads2 metric=regen out=$F/compare_threads_regen.md
+
+# --- 2026-12-18: costs from the sim's true stages (algo.needless_cost, algo.late_cost) ---
+# ppo_needless: from the pretrained checkpoint, needless_cost + stale_cost, 80 iterations      # 804 s
+cogwam-rl --no-progress finetune $P algo.needless_cost=1.0 algo.stale_cost=0.5 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=80 out=runs/d300_ppo_needless
+# ppo_noop80_needless: a second stage on ppo_noop_fast80 (its checkpoint is the base; the KL is to its gate)
+cogwam-rl --no-progress finetune algo=ppo_gate checkpoint=$F/ppo_noop_fast80 noise_scale=0 algo.regen_cost=0.0 \
+  algo.noop_cost=1.0 algo.stale_cost=0.2 algo.needless_cost=0.5 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=40 out=runs/d300_ppo_noop80_needless                                         # 396 s, tests beside it
+# ppo_noop80_oracle: the same second stage with late_cost in place of stale_cost (killed at iteration 5 while
+# an evaluation starved it, then resumed with resume=true; 331 s of the resumed part)
+cogwam-rl --no-progress finetune algo=ppo_gate checkpoint=$F/ppo_noop_fast80 noise_scale=0 algo.regen_cost=0.0 \
+  algo.noop_cost=1.0 algo.needless_cost=0.5 algo.late_cost=0.3 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=40 out=runs/d300_ppo_noop80_oracle
+# ppo_noop80_oracle_nonoop: the second stage with the two oracle costs only (no noop_cost)       # 451 s
+cogwam-rl --no-progress finetune algo=ppo_gate checkpoint=$F/ppo_noop_fast80 noise_scale=0 algo.regen_cost=0.0 \
+  algo.needless_cost=1.0 algo.late_cost=0.3 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=40 out=runs/d300_ppo_noop80_oracle_nonoop
+# the same with training seed 1 (the run-to-run spread)
+cogwam-rl --no-progress finetune algo=ppo_gate checkpoint=$F/ppo_noop_fast80 noise_scale=0 algo.regen_cost=0.0 \
+  algo.needless_cost=1.0 algo.late_cost=0.3 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=40 seed=1 out=runs/d300_ppo_noop80_oracle_nonoop_seed1                      # 476 s
+for r in ppo_needless ppo_noop80_needless ppo_noop80_oracle ppo_noop80_oracle_nonoop ppo_noop80_oracle_nonoop_seed1; do
+  cogwam-rl --no-progress evaluate checkpoint=runs/d300_$r $E out=$F/eval/$r
+done
+# seeds 50-99 (held out): the second-stage runs, and sync for the SR comparison
+for r in ppo_noop80_needless ppo_noop80_oracle ppo_noop80_oracle_nonoop ppo_noop80_oracle_nonoop_seed1; do
+  cogwam-rl --no-progress evaluate checkpoint=runs/d300_$r gate=event $S out=$F/eval_seed50/$r
+done
+cogwam-rl --no-progress evaluate checkpoint=$C/checkpoint gate=sync $S out=$F/eval_seed50/sync
+# the tables: per seed set, against the pretrained gate (SR and regenerations), oracle (regenerations)
+# and sync (SR); on seeds 0-49 the pretrained gate is eval_noise0/event_noop, on 50-99 eval_seed50/event
+RUNS="ppo_noop_fast80 ppo_needless ppo_noop80_needless ppo_noop80_oracle ppo_noop80_oracle_nonoop ppo_noop80_oracle_nonoop_seed1"
+for set in eval eval_seed50; do
+  if [ $set = eval ]; then base=$R/event_noop; ref=$R; sfx=""; else base=$F/eval_seed50/event; ref=$F/eval_seed50; sfx=_seed50; fi
+  evals=$base; names=event
+  for r in $RUNS; do
+    [ -d $F/$set/$r ] && { evals=$evals,$F/$set/$r; names=$names,$r; }
+  done
+  cogwam-rl compare evals=[$evals,$ref/oracle,$ref/sync] names=[$names,oracle,sync] baseline=event metric=success out=$F/compare_needless$sfx.md
+  cogwam-rl compare evals=[$evals,$ref/oracle,$ref/sync] names=[$names,oracle,sync] baseline=event metric=regen out=$F/compare_needless${sfx}_regen.md
+  cogwam-rl compare evals=[$ref/oracle,$evals] names=[oracle,$names] baseline=oracle metric=regen out=$F/compare_needless${sfx}_vs_oracle.md
+  cogwam-rl compare evals=[$ref/sync,$evals] names=[sync,$names] baseline=sync metric=success out=$F/compare_needless${sfx}_vs_sync.md
+done
