@@ -23,20 +23,20 @@ class StageProgressReward(Transform):
     """Replaces the base reward by stage progress over the tick, minus a cost per regeneration.
 
     ``reward = newly completed stages + 1 on success [+ dense_scale x in-stage shaping]
-    - regen_cost x UPDATE - stale_cost x stale - noop_cost x no-op - needless_cost x needless - late_cost x
-    late``. Stage progress is read from
-    ``("stage", "done")`` at the root (previous tick) and in ``next``; the decision from the policy's root
-    ``("gate", "decision")``. *Stale*: the gate kept a carried subtask that is not the env's true subtask
-    at this tick (the true stage advanced, the state did not). *No-op*: an UPDATE after the forced first
-    one whose regenerated state (the policy's ``("next", "semantic", ...)``) equals the carried one, a
-    regeneration that changed nothing (see :func:`noop_steps`). *Needless*: an UPDATE that no true
-    transition asked for, the evaluation's ``needless_per_episode``. *Late*: a KEEP while a true stage
-    change has not yet been answered by an UPDATE, one per tick of the evaluation's transition delay (both
-    :func:`oracle_errors`: the two ways a gate departs from the ``oracle`` gate's decisions). Stale,
-    needless and late read the sim's true stages, privileged information that the simulator gives
-    fine-tuning and that inference never sees. Apply it on the outer env: inside ``ParallelEnv`` workers
-    the policy's root keys are not visible. ``regen_cost`` may be changed between steps (a Lagrange
-    multiplier does).
+    - regen_cost x UPDATE - stale_cost x stale - noop_cost x no-op - needless_cost x needless
+    - late_cost x late``.
+    Stage progress is read from ``("stage", "done")`` at the root (previous tick) and in ``next``; the
+    decision from the policy's root ``("gate", "decision")``. *Stale*: the gate kept a carried subtask
+    that is not the env's true subtask at this tick (the true stage advanced, the state did not). *No-op*:
+    an UPDATE after the forced first one whose regenerated state (the policy's ``("next", "semantic",
+    ...)``) equals the carried one, a regeneration that changed nothing (see :func:`noop_steps`).
+    *Needless*: an UPDATE that no true transition asked for, the evaluation's ``needless_per_episode``.
+    *Late*: a KEEP while a true stage change has not yet been answered by an UPDATE, one per tick of the
+    evaluation's transition delay (both :func:`oracle_errors`: the two ways a gate departs from the
+    ``oracle`` gate's decisions). Stale, needless and late read the sim's true stages, privileged
+    information that the simulator gives fine-tuning and that inference never sees. Apply it on the outer
+    env: inside ``ParallelEnv`` workers the policy's root keys are not visible. ``regen_cost`` may be
+    changed between steps (a Lagrange multiplier does).
 
     The needless and late costs need the true stage count at each env's last UPDATE; the transform keeps
     it (``stage_at_update``, one entry per env) and each episode's forced first UPDATE sets it afresh.
