@@ -60,6 +60,12 @@ def check_costs(algo, extra: tuple[str, ...] = ()) -> None:
         raise ValueError(f"{', '.join(bad)}: must be >= 0")
 
 
+def reward_costs(algo) -> dict[str, float]:
+    """``algo``'s reward costs as keyword arguments of ``make_torchrl_env`` / ``GateEnv``: one list
+    (:data:`REWARD_COSTS`) for the learners to pass, so that a new cost is not copied into each."""
+    return {k: float(getattr(algo, k)) for k in REWARD_COSTS}
+
+
 def fixed_settings(cfg: FinetuneCommon, algo) -> dict:
     """What a resumed run must share with the run it continues: the base checkpoint, tasks, variant,
     seed, the sampler noise (only where it is not the default 1, so older runs still resume) and every

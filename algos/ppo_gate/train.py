@@ -46,7 +46,7 @@ from cogwam_rl.gates import ActorGate
 from cogwam_rl.policy import CogWAMPolicy, load_policy
 from cogwam_rl.seeds import seed_for
 
-from ..finetune_config import check_common, check_costs, check_resumable, fixed_settings
+from ..finetune_config import check_common, check_costs, check_resumable, fixed_settings, reward_costs
 from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
 from .config import PPOGateConfig
 
@@ -270,11 +270,7 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
         cfg.tasks,
         num_envs=a.num_envs,
         parallel=a.parallel,
-        regen_cost=cost,
-        stale_cost=a.stale_cost,
-        noop_cost=a.noop_cost,
-        needless_cost=a.needless_cost,
-        late_cost=a.late_cost,
+        **(reward_costs(a) | {"regen_cost": cost}),  # a resumed budgeted run restores its multiplier
         dense_scale=a.dense_scale,
         **env_kwargs(policy, cfg.variant, cfg.max_steps),
     )

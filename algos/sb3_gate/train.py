@@ -29,7 +29,7 @@ from cogwam_rl.gate_net import GateNet, save_gate_net
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 
-from ..finetune_config import FinetuneCommon, check_common, check_costs
+from ..finetune_config import FinetuneCommon, check_common, check_costs, reward_costs
 from ..runlog import History, log_row, make_logger, progress_bar
 
 LEARNERS = ("PPO", "A2C", "DQN")
@@ -153,11 +153,7 @@ def finetune(cfg: SB3GateConfig, progress: bool = True) -> dict:
                 policy,
                 variant=cfg.variant,
                 max_steps=cfg.max_steps,
-                regen_cost=a.regen_cost,
-                stale_cost=a.stale_cost,
-                noop_cost=a.noop_cost,
-                needless_cost=a.needless_cost,
-                late_cost=a.late_cost,
+                **reward_costs(a),
                 seed=base_seed + 100 * i,
             )
         )
