@@ -275,6 +275,27 @@ def test_a_gpu_keys_its_own_cache_and_the_cpu_keeps_the_earlier_keys(tmp_path):
     assert len({before.key, gpu.key, other.key}) == 3
 
 
+def test_the_cpu_thread_count_keys_its_own_cache_and_one_thread_keeps_the_earlier_keys(tmp_path):
+    common = dict(model="m", gate="event", max_steps=0, workers=1)
+    before = EpisodeCache(tmp_path, **common)  # as keyed before the thread count entered the key
+    assert EpisodeCache(tmp_path, **common, threads=1).key == before.key
+    two, four = EpisodeCache(tmp_path, **common, threads=2), EpisodeCache(tmp_path, **common, threads=4)
+    assert len({before.key, two.key, four.key}) == 3
+    gpu = dict(common, device="cuda:NVIDIA H100 80GB HBM3")  # a GPU's numerics do not follow CPU threads
+    assert EpisodeCache(tmp_path, **gpu, threads=2).key == EpisodeCache(tmp_path, **gpu).key
+    with pytest.raises(ValueError, match="threads must be >= 1"):
+        EpisodeCache(tmp_path, **common, threads=0)
+
+
+def test_evaluate_keys_the_cache_by_the_runs_thread_count(checkpoint, tmp_path):
+    one = evaluate(_cfg(checkpoint, tmp_path, episodes=1, threads=1), progress=False)
+    two = evaluate(_cfg(checkpoint, tmp_path, episodes=1, threads=2), progress=False)
+    assert one["timing"]["episodes_run"] == 1 and two["timing"]["episodes_run"] == 1  # not served across
+    assert one["cache"] != two["cache"]
+    again = evaluate(_cfg(checkpoint, tmp_path, episodes=1, threads=2), progress=False)
+    assert again["timing"]["episodes_cached"] == 1 and again["cache"] == two["cache"]
+
+
 def test_expert_beta_1_lets_the_scripted_expert_act_and_keys_its_own_cache(checkpoint, tmp_path):
     """The untrained policy fails; with the expert executing every chunk the same seed succeeds, while the
     policy still decided and generated at every tick."""

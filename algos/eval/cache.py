@@ -9,10 +9,10 @@ Layout::
 ``key`` hashes the policy's content (:func:`policy_fingerprint`: weights, model config, spec and
 vocabulary, so a checkpoint and the same policy in memory share entries), the gate spec, the step limit,
 the expert's share of the acting (when not 0), the device when it is not the CPU (a GPU's numerics and
-latencies differ),
-the batch width (``workers``: batched records depend on their batch partners, see ``rollout``), the
-task versions (:func:`cogwam_rl.envs.task_versions`) and :data:`RECORD_FORMAT`, bumped whenever the
-record's fields or the rollout change.
+latencies differ), the CPU's torch thread count when not 1 (the order of the reductions, and so an
+episode's sampled chunks, can change with it), the batch width (``workers``: batched records depend on
+their batch partners, see ``rollout``), the task versions (:func:`cogwam_rl.envs.task_versions`) and
+:data:`RECORD_FORMAT`, bumped whenever the record's fields or the rollout change.
 """
 
 from __future__ import annotations
@@ -67,6 +67,7 @@ class EpisodeCache:
         expert_beta: share of steps the scripted expert acts (part of the key when not 0).
         device: where the policy runs, e.g. ``"cuda:NVIDIA H100"`` (part of the key when not ``"cpu"``;
             :func:`device_tag`).
+        threads: torch's CPU thread count during the rollouts (part of the key when not 1, on the CPU only).
     """
 
     def __init__(
@@ -79,7 +80,10 @@ class EpisodeCache:
         workers: int,
         expert_beta: float = 0.0,
         device: str = "cpu",
+        threads: int = 1,
     ) -> None:
+        if threads < 1:
+            raise ValueError(f"threads must be >= 1, got {threads}")
         self.fields = {
             "format": RECORD_FORMAT,
             "model": model,
@@ -92,6 +96,8 @@ class EpisodeCache:
             self.fields["expert_beta"] = float(expert_beta)
         if device != "cpu":  # likewise
             self.fields["device"] = device
+        elif threads != 1:  # likewise: the keys of single-thread runs stay as they were
+            self.fields["threads"] = int(threads)
         self.key = hashlib.sha256(json.dumps(self.fields, sort_keys=True).encode()).hexdigest()[:16]
         self.folder = Path(root) / self.key
 

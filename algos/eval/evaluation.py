@@ -144,6 +144,7 @@ def evaluate_policy(
         model_key = cache_key or policy_fingerprint(policy)
         limits = dict(max_steps=max_steps, workers=workers, expert_beta=expert_beta)
         limits["device"] = device_tag(policy.device)
+        limits["threads"] = torch.get_num_threads()
         store = EpisodeCache(cache, model=model_key, gate=policy.gate.cache_key, **limits)
     records: dict[tuple, dict] = {}
     traces: dict[str, dict] = {}
