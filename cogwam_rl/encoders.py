@@ -78,6 +78,29 @@ def split_state(state: Tensor, layout: StateLayoutSpec) -> tuple[Tensor, Tensor,
 # state normalisation: smallest std (state units: metres, radians, unit one-hots) and the clip of z
 STD_FLOOR = 0.02
 Z_CLIP = 10.0
+# relative slot features (ModelConfig.relative_slots): a coarse linear scale over the table and a fine,
+# saturating one over the last centimetres of an approach (metres)
+REL_COARSE = 0.1
+REL_FINE = 0.02
+
+
+def relative_slot_features(state: Tensor, layout: StateLayoutSpec) -> Tensor:
+    """Each slot's object position relative to each arm's end-effector: ``[B, n_slots, 6 * n_arms]``.
+
+    Per arm, ``d = slot position - end-effector position`` (both world frame, metres; the end-effector
+    position is entries ``-7:-4`` of the arm's proprio block, before its quaternion), as ``d / REL_COARSE``
+    clipped to ``+-Z_CLIP`` and ``tanh(d / REL_FINE)``. Hidden and unused slots (visibility 0) get zeros.
+
+    Args:
+        state: ``[B, state_dim]`` raw (un-normalised) state.
+    """
+    arms, slots, _ = split_state(state.float(), layout)
+    pos0 = layout.n_types + layout.n_colors
+    ee = arms[..., -7:-4]  # [B, n_arms, 3]
+    d = slots[..., None, pos0 : pos0 + 3] - ee[:, None]  # [B, n_slots, n_arms, 3]
+    feats = torch.cat([(d / REL_COARSE).clamp(-Z_CLIP, Z_CLIP), torch.tanh(d / REL_FINE)], dim=-1)
+    visible = slots[..., -2:-1] > 0.5  # the visibility entry, just before the slot mask
+    return feats.flatten(2) * visible
 
 
 class _Encoder(nn.Module):
@@ -98,6 +121,10 @@ class StateEncoder(_Encoder):
     over the object types selected by the slot's type one-hot, plus a vector marking "object slot". No
     per-slot-index embedding: slots are an unordered set, so an object's token must not depend on which
     slot it happens to occupy. Unused slots are masked and their tokens zeroed.
+
+    With ``cfg.relative_slots`` the slot MLP also reads :func:`relative_slot_features`: where the object
+    is from each gripper, which a grasp needs to centimetre precision and which attention between an arm
+    token and a slot token can only reconstruct as a difference of two normalised, embedded positions.
     """
 
     def __init__(self, cfg: ModelConfig, layout: StateLayoutSpec):
@@ -105,7 +132,8 @@ class StateEncoder(_Encoder):
         self.cfg, self.layout = cfg, layout
         d = cfg.d_model
         self.arm_mlp = _mlp(layout.proprio_per_arm, d)
-        self.slot_mlp = _mlp(layout.slot_dim, d)
+        rel = 6 * layout.n_arms if cfg.relative_slots else 0
+        self.slot_mlp = _mlp(layout.slot_dim + rel, d)
         self.arm_embed = nn.Parameter(torch.randn(layout.n_arms, d) * 0.02)
         self.slot_embed = nn.Parameter(torch.randn(d) * 0.02)
         self.type_embed = nn.Parameter(torch.randn(layout.n_types, d) * 0.02)
@@ -143,6 +171,8 @@ class StateEncoder(_Encoder):
         _, raw_slots, mask = split_state(state, self.layout)  # mask from the RAW state, before scaling
         z = ((state.float() - self.state_mean) / self.state_std).clamp(-Z_CLIP, Z_CLIP)
         arms, slots, _ = split_state(z, self.layout)
+        if self.cfg.relative_slots:
+            slots = torch.cat([slots, relative_slot_features(state, self.layout)], dim=-1)
         arm_tok = self.arm_mlp(arms) + self.arm_embed
         types = raw_slots[..., : self.layout.n_types].float()
         slot_tok = self.slot_mlp(slots) + types @ self.type_embed + self.slot_embed

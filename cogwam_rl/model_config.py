@@ -26,6 +26,9 @@ class ModelConfig:
     max_new_tokens: generation budget on UPDATE (paper: 96).
     fm_shift / fm_train_timesteps / fm_inference_steps: flow matching (paper: 5, 1000, 20 Euler steps).
     semantic / world / shared_query: ablation switches.
+    relative_slots: every visible object's slot token also sees its position relative to each arm's
+        end-effector, at two scales (see :class:`~cogwam_rl.encoders.StateEncoder`). Off in the presets, so
+        checkpoints from before the option load and hash as they did.
     decision_threshold: UPDATE when sigmoid-like P(UPDATE) >= threshold (the ``event`` gate).
     dropout: dropout everywhere (0 at these sizes).
     gen_on_keep: share of KEEP decision points whose generation target (``Memory Add: none.`` and the
@@ -58,6 +61,7 @@ class ModelConfig:
     semantic: bool = True
     world: bool = True
     shared_query: bool = False
+    relative_slots: bool = False
     decision_threshold: float = 0.5
     dropout: float = 0.0
     teacher_path: str = ""

@@ -4,6 +4,7 @@ checkpoints, and multi-folder data."""
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import os
@@ -11,7 +12,7 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import pytest
@@ -273,6 +274,17 @@ def test_resume_after_sigkill_reaches_the_parameters_of_an_uninterrupted_run(fol
     assert rows == sorted(set(rows)) and rows[-1] == 24  # nothing logged twice after the resume
     with pytest.raises(ValueError, match="batch_size"):  # resuming with another config is refused
         train(_cfg(folder, killed, resume=True, **{**kw, "steps": 24}, batch_size=4), progress=False)
+
+
+def test_a_run_saved_before_a_model_field_existed_resumes_one_with_it_set_does_not(folder, tmp_path):
+    _check_resumable = importlib.import_module("cogwam_rl.algos.bc.train")._check_resumable
+    cfg = _cfg(folder, tmp_path / "r")
+    saved = json.loads(json.dumps(asdict(cfg)))
+    del saved["model"]["relative_slots"]  # as stored before the option existed: its default
+    _check_resumable(saved, cfg, tmp_path)
+    saved["model"]["relative_slots"] = True
+    with pytest.raises(ValueError, match="model"):
+        _check_resumable(saved, cfg, tmp_path)
 
 
 # -- checkpoints and data ----------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import torch
 
@@ -161,3 +162,53 @@ def test_gradients_reach_every_encoder_parameter():
     for name, p in enc.named_parameters():
         assert p.grad is not None and p.grad.abs().sum() > 0, name
     assert enc.num_parameters() == enc.state_encoder.num_parameters() + enc.image_encoder.num_parameters()
+
+
+# -- relative slot features (ModelConfig.relative_slots) --------------------------------------------
+def test_relative_slot_features_on_a_real_state_match_the_envs_layout_and_the_sim():
+    from cogwam_rl.encoders import REL_COARSE, REL_FINE, relative_slot_features
+    from cogwam_rl.envs import make
+    from cogwam_rl.envs.layout import split_state as env_split
+
+    env = make("stack", variant="std")
+    obs, _ = env.reset(seed=3)
+    task = env.unwrapped.task
+    state = torch.as_tensor(obs["state"])[None]
+    feats = relative_slot_features(state, LAYOUT)[0].view(LAYOUT.n_slots, LAYOUT.n_arms, 6)
+    parts = env_split(obs["state"])
+    ee, pos, vis = parts["ee_pos"], parts["slot_pos"], parts["slot_visible"]
+    for k in range(LAYOUT.n_slots):
+        for a in range(LAYOUT.n_arms):
+            d = torch.as_tensor(pos[k] - ee[a]) * float(vis[k])
+            want = torch.cat([(d / REL_COARSE).clamp(-10, 10), torch.tanh(d / REL_FINE) * float(vis[k])])
+            torch.testing.assert_close(feats[k, a], want.float(), atol=1e-6, rtol=0)
+    # against the sim: the named arm's pinch site to its block (the first pick of the episode)
+    arm = task.arm_of["mid"]
+    a = ["left", "right"].index(arm)
+    d_sim = task.pos("mid") - env.unwrapped.data.site_xpos[env.unwrapped.arms[arm].site_id]
+    k = int(np.argmin(np.linalg.norm(pos - task.pos("mid"), axis=-1)))
+    np.testing.assert_allclose(feats[k, a, :3].numpy() * REL_COARSE, d_sim, atol=1e-5)
+    assert float(np.abs(d_sim).max()) > 0.05  # far from the block at reset: the coarse scale is not trivial
+    assert (feats[vis < 0.5] == 0).all() and (vis < 0.5).any()  # unused slots carry no feature
+    env.close()
+
+
+def test_relative_slots_let_a_slot_token_see_the_arms_and_keep_slots_a_set():
+    cfg = ModelConfig(d_model=32, image_patch=8, relative_slots=True)
+    enc, plain = StateEncoder(cfg, LAYOUT), StateEncoder(CFG, LAYOUT)
+    assert enc.slot_mlp[0].in_features == LAYOUT.slot_dim + 12 and plain.slot_mlp[0].in_features == 23
+    state = make_state([3])
+    base = LAYOUT.n_arms * LAYOUT.proprio_per_arm
+    state[:, base + LAYOUT.slot_dim - 2 :: LAYOUT.slot_dim] = 1.0  # visible
+    moved = state.clone()
+    moved[:, 7:10] += 0.05  # the left end-effector only
+    t0, _ = enc(state)
+    t1, _ = enc(moved)
+    assert not torch.allclose(t0[:, 2:5], t1[:, 2:5])  # the slot tokens changed with the arm
+    p0, _ = plain(state)
+    p1, _ = plain(moved)
+    torch.testing.assert_close(p0[:, 2:5], p1[:, 2:5])  # without the option they cannot
+    swapped = state.clone()
+    a, b = slice(base, base + LAYOUT.slot_dim), slice(base + LAYOUT.slot_dim, base + 2 * LAYOUT.slot_dim)
+    swapped[:, a], swapped[:, b] = state[:, b], state[:, a]
+    torch.testing.assert_close(enc(swapped)[0][:, [3, 2, 4]], t0[:, 2:5])

@@ -3,6 +3,8 @@ determinism, and every gate inside TorchRL collectors."""
 
 from __future__ import annotations
 
+import json
+
 import pytest
 import torch
 from torchrl.collectors import Collector
@@ -139,6 +141,27 @@ def test_checkpoint_round_trip(env, tmp_path):
     td = env.reset()
     assert torch.equal(policy(td.clone())[keys.ACTION], again(td.clone())[keys.ACTION])
     assert not any(p.name.endswith((".pt", ".pkl")) for p in (tmp_path / "ckpt").iterdir())
+
+
+def test_relative_slots_round_trip_and_older_checkpoints_load_without_the_field(env, tmp_path):
+    from cogwam_rl.algos.eval.cache import policy_fingerprint
+
+    rel = make_policy(env, "tiny", gate="event", seed=1, relative_slots=True)
+    save_policy(rel, tmp_path / "rel")
+    again = load_policy(tmp_path / "rel", seed=1)
+    assert again.cfg.relative_slots and again.model.encoder.state_encoder.slot_mlp[0].in_features == 35
+    td = env.reset()
+    assert torch.equal(rel(td.clone())[keys.ACTION], again(td.clone())[keys.ACTION])
+    plain = make_policy(env, "tiny", gate="event", seed=1)
+    save_policy(plain, tmp_path / "old")
+    meta_path = tmp_path / "old" / "policy.json"
+    meta = json.loads(meta_path.read_text())
+    del meta["model"]["relative_slots"]  # as written before the option existed
+    meta_path.write_text(json.dumps(meta))
+    old = load_policy(tmp_path / "old", seed=1)
+    assert not old.cfg.relative_slots
+    assert torch.equal(plain(td.clone())[keys.ACTION], old(td.clone())[keys.ACTION])
+    assert policy_fingerprint(old) == policy_fingerprint(plain) != policy_fingerprint(again)
 
 
 def test_noise_scale_zero_is_deterministic_and_scales_the_start_noise(env, tmp_path, monkeypatch):

@@ -32,6 +32,7 @@ from cogwam_rl.checkpoint import load_extra, save_checkpoint
 from cogwam_rl.config import to_yaml
 from cogwam_rl.dataset import BatchSpec, DemoDataset
 from cogwam_rl.device import module_device, resolve_device
+from cogwam_rl.model_config import ModelConfig
 from cogwam_rl.policy import CogWAMModel
 from cogwam_rl.spec import PolicySpec
 
@@ -203,6 +204,8 @@ def check_same_config(folder: Path, cfg: PretrainConfig) -> None:
 def _check_resumable(saved: dict, cfg: PretrainConfig, folder: Path) -> None:
     now = asdict(cfg)
     fixed = ("model", "data", "tasks", "batch_size", "semantic_counts", "steps", "seed", "objective", "rho")
+    if isinstance(saved.get("model"), dict):  # a model field the run predates counts as its default
+        saved = {**saved, "model": {**asdict(ModelConfig()), **saved["model"]}}
     diff = [k for k in fixed if json.loads(json.dumps(now[k])) != saved.get(k)]
     if diff:
         detail = "; ".join(f"{k}: checkpoint {saved.get(k)!r} vs now {now[k]!r}" for k in diff)

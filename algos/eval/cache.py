@@ -36,7 +36,10 @@ def policy_fingerprint(policy) -> str:
     """sha256 over the state dict (names, dtypes, shapes, bytes), model config, spec, vocabulary and a
     sampler ``noise_scale`` other than 1."""
     h = hashlib.sha256()
-    meta = {"model": asdict(policy.cfg), "spec": policy.policy_spec.to_dict(), "vocab": policy.tokenizer.hash}
+    model = asdict(policy.cfg)
+    if not model.get("relative_slots"):  # fields added later hash as before while at their defaults
+        model.pop("relative_slots", None)
+    meta = {"model": model, "spec": policy.policy_spec.to_dict(), "vocab": policy.tokenizer.hash}
     if policy.noise_scale != 1.0:  # the default leaves the keys of earlier runs as they were
         meta["noise_scale"] = float(policy.noise_scale)
     h.update(json.dumps(meta, sort_keys=True, default=str).encode())
