@@ -310,6 +310,18 @@ def test_expert_beta_1_lets_the_scripted_expert_act_and_keys_its_own_cache(check
     assert "the scripted expert acting on 100% of the steps" in (tmp_path / "out" / "metrics.md").read_text()
 
 
+def test_the_trace_of_an_expert_acted_episode_holds_the_executed_chunks_and_replays_faithfully(checkpoint):
+    from cogwam_rl.algos.eval.video import replay_frames
+
+    policy = load_policy(checkpoint, gate="oracle")
+    result = evaluate_policy(policy, [TASK], ["std"], SEEDS[:1], expert_beta=1.0, trace_episodes=1)
+    record = result["episodes"][0]
+    trace = next(iter(result["traces"].values()))
+    assert record["success"] and len(trace["actions"]) == record["length"]
+    frames, faithful = replay_frames(record, trace, size=32)
+    assert faithful and len(frames) == record["length"] + 1
+
+
 def test_replan_interval_sets_the_ticks_and_keys_its_own_cache(checkpoint, tmp_path):
     every10 = evaluate(_cfg(checkpoint, tmp_path, episodes=1), progress=False)
     every5 = evaluate(_cfg(checkpoint, tmp_path, episodes=1, replan_interval=5), progress=False)

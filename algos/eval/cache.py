@@ -97,6 +97,7 @@ class EpisodeCache:
         }
         if expert_beta:  # the default leaves the keys of earlier runs as they were
             self.fields["expert_beta"] = float(expert_beta)
+            self.fields["expert_trace"] = "executed"  # earlier traces held the policy's chunk
         if device != "cpu":  # likewise
             self.fields["device"] = device
         elif threads != 1:  # likewise: the keys of single-thread runs stay as they were

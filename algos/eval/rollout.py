@@ -100,7 +100,10 @@ class _Episode:
             self.ms[name] += float(td.get(key))
         self.rows += rows
         executed = int(nxt.get(keys.STAGE_STEPS))
-        self.actions.append(td.get(keys.ACTION)[:executed].numpy().astype(np.float32))
+        chunk = td.get(keys.ACTION)
+        if bool(nxt.get(keys.EXPERT_EXECUTED, False)):  # DAgger's mixing: the env ran the expert's chunk
+            chunk = td.get(keys.EXPERT_CHUNK)
+        self.actions.append(chunk[:executed].numpy().astype(np.float32))
         if self.semantic:  # the state the chunk was generated under (next = after the decision)
             subtask = self._text(nxt, keys.SEM_SUBTASK, keys.SEM_SUBTASK_LEN)
             memory = self._text(nxt, keys.SEM_MEMORY, keys.SEM_MEMORY_LEN)
