@@ -28,3 +28,8 @@ cogwam-rl compare evals=[$R/no_state,$R/event,$R/oracle_state] names=[no_state,c
   baseline=no_state metric=ssr out=$C/semantic_ssr_noise0.md
 cogwam-rl compare evals=[$R/action_only,$R/no_state,$R/event] names=[action_mot,world_action_no_state,cogwam] \
   baseline=action_mot out=$C/decomposition_noise0.md
+# where acting fails (2026-12-18): the first pick of stack / fill_box / handover, replayed from the cached
+# traces of the evaluations above (reach.py; the traces are in the episode cache, so run those first)
+R=results/suite_tiny_d300/eval_noise0
+python results/suite_tiny_d300/reach.py results/suite_tiny_d300/reach_noise0.md \
+  $R/oracle_state $R/event $R/no_state $R/action_only                                          # 227 s
