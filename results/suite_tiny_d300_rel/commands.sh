@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The commands behind results/suite_tiny_d300_rel (2-core CPU machine, 2026-12-18, tasks v2): the
+# suite_tiny_d300 recipe (tiny, batch 64, lr 1e-3, 11000 steps, the same 300 DART demos per task) with one
+# change, model.relative_slots=true (every slot token also reads its object's offset from both grippers).
+# The run had the machine to itself, so it trained with 2 torch threads (suite_tiny_d300: 1 thread, beside
+# the no-state run). Evaluation as results/suite_tiny_d300/commands_noise.sh: noise_scale=0, 50 seeds per
+# task, workers=10, 1 thread, two evaluations side by side.
+set -euo pipefail
+D=data/demos-all-std-300-noise0.1   # made by results/suite_tiny_d300/commands.sh
+cogwam-rl --no-progress pretrain experiment=suite_tiny name=suite_tiny_d300_rel steps=11000 threads=2 \
+  demo_episodes=300 data=[$D] model.relative_slots=true
+E="episodes=50 workers=10 threads=1 cache=runs/eval_cache noise_scale=0"
+R=results/suite_tiny_d300_rel/eval_noise0
+cogwam-rl --no-progress evaluate checkpoint=runs/suite_tiny_d300_rel gate=event $E out=$R/event &
+cogwam-rl --no-progress evaluate checkpoint=runs/suite_tiny_d300_rel gate=oracle_state $E out=$R/oracle_state &
+wait
+cogwam-rl --no-progress evaluate checkpoint=runs/suite_tiny_d300_rel gate=sync $E out=$R/sync &
+cogwam-rl --no-progress evaluate checkpoint=runs/suite_tiny_d300_rel gate=oracle $E out=$R/oracle &
+wait
+# checkpoint copied: runs/suite_tiny_d300_rel/{checkpoint,config.yaml,summary.json,plots/training.png}
+O=results/suite_tiny_d300_rel; B=results/suite_tiny_d300/eval_noise0
+cogwam-rl compare evals=[$R/sync,$R/event,$R/oracle,$R/oracle_state] names=[sync,event,oracle,oracle_state] \
+  baseline=sync out=$O/gates_noise0.md
+cogwam-rl compare evals=[$R/oracle,$R/event,$R/sync] names=[oracle,event,sync] baseline=oracle metric=regen \
+  out=$O/regen_noise0.md
+# against the recipe without the option (same data, steps and seeds)
+cogwam-rl compare evals=[$B/event,$R/event] names=[d300,d300_rel] baseline=d300 out=$O/vs_d300_noise0.md
+cogwam-rl compare evals=[$B/event,$R/event] names=[d300,d300_rel] baseline=d300 metric=ssr out=$O/vs_d300_ssr_noise0.md
+cogwam-rl compare evals=[$B/oracle_state,$R/oracle_state] names=[d300,d300_rel] baseline=d300 \
+  out=$O/vs_d300_oracle_state_noise0.md
+# the first grasp of a cube, replayed from the cached traces
+python results/suite_tiny_d300/reach.py $O/reach_noise0.md $R/oracle_state $R/event
