@@ -72,17 +72,24 @@ cogwam-rl --no-progress finetune algo=ppo_gate checkpoint=$F/ppo_noop_fast80 noi
 cogwam-rl --no-progress finetune algo=ppo_gate checkpoint=$F/ppo_noop_fast80 noise_scale=0 algo.regen_cost=0.0 \
   algo.needless_cost=1.0 algo.late_cost=0.3 algo.lr=3e-3 algo.kl_coef=0.02 \
   algo.iterations=40 seed=1 out=runs/d300_ppo_noop80_oracle_nonoop_seed1                      # 476 s
-for r in ppo_needless ppo_noop80_needless ppo_noop80_oracle ppo_noop80_oracle_nonoop ppo_noop80_oracle_nonoop_seed1; do
+# ppo_noop80_oracle_late06 (2026-12-18): the same second stage with twice the late cost          # 663 s
+cogwam-rl --no-progress finetune algo=ppo_gate checkpoint=$F/ppo_noop_fast80 noise_scale=0 algo.regen_cost=0.0 \
+  algo.needless_cost=1.0 algo.late_cost=0.6 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=40 out=runs/d300_ppo_noop80_oracle_late06
+for r in ppo_needless ppo_noop80_needless ppo_noop80_oracle ppo_noop80_oracle_nonoop ppo_noop80_oracle_nonoop_seed1 \
+  ppo_noop80_oracle_late06; do
   cogwam-rl --no-progress evaluate checkpoint=runs/d300_$r $E out=$F/eval/$r
 done
 # seeds 50-99 (held out): the second-stage runs, and sync for the SR comparison
-for r in ppo_noop80_needless ppo_noop80_oracle ppo_noop80_oracle_nonoop ppo_noop80_oracle_nonoop_seed1; do
+for r in ppo_noop80_needless ppo_noop80_oracle ppo_noop80_oracle_nonoop ppo_noop80_oracle_nonoop_seed1 \
+  ppo_noop80_oracle_late06; do
   cogwam-rl --no-progress evaluate checkpoint=runs/d300_$r gate=event $S out=$F/eval_seed50/$r
 done
 cogwam-rl --no-progress evaluate checkpoint=$C/checkpoint gate=sync $S out=$F/eval_seed50/sync
 # the tables: per seed set, against the pretrained gate (SR and regenerations), oracle (regenerations)
 # and sync (SR); on seeds 0-49 the pretrained gate is eval_noise0/event_noop, on 50-99 eval_seed50/event
-RUNS="ppo_noop_fast80 ppo_needless ppo_noop80_needless ppo_noop80_oracle ppo_noop80_oracle_nonoop ppo_noop80_oracle_nonoop_seed1"
+RUNS="ppo_noop_fast80 ppo_needless ppo_noop80_needless ppo_noop80_oracle ppo_noop80_oracle_nonoop ppo_noop80_oracle_nonoop_seed1
+  ppo_noop80_oracle_late06"
 for set in eval eval_seed50; do
   if [ $set = eval ]; then base=$R/event_noop; ref=$R; sfx=""; else base=$F/eval_seed50/event; ref=$F/eval_seed50; sfx=_seed50; fi
   evals=$base; names=event
