@@ -30,3 +30,11 @@ cogwam-rl compare evals=[$B/oracle_state,$R/oracle_state] names=[d300,d300_rel] 
   out=$O/vs_d300_oracle_state_noise0.md
 # the first grasp of a cube, replayed from the cached traces
 python results/suite_tiny_d300/reach.py $O/reach_noise0.md $R/oracle_state $R/event
+# seeds 50-99 (a second seed set; no setting was chosen on it), event only, against suite_tiny_d300's event
+# gate on the same seeds (results/suite_tiny_d300/finetune/eval_seed50/event, made with 2 threads)
+cogwam-rl --no-progress evaluate checkpoint=runs/suite_tiny_d300_rel gate=event episodes=50 seed=50 workers=10 \
+  threads=1 cache=runs/eval_cache noise_scale=0 out=$O/eval_noise0_seed50/event                # 348 s
+B50=results/suite_tiny_d300/finetune/eval_seed50/event
+cogwam-rl compare evals=[$B50,$O/eval_noise0_seed50/event] names=[d300,d300_rel] baseline=d300 out=$O/vs_d300_seed50_noise0.md
+cogwam-rl compare evals=[$B50,$O/eval_noise0_seed50/event] names=[d300,d300_rel] baseline=d300 metric=ssr \
+  out=$O/vs_d300_ssr_seed50_noise0.md
