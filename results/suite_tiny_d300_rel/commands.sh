@@ -38,3 +38,21 @@ B50=results/suite_tiny_d300/finetune/eval_seed50/event
 cogwam-rl compare evals=[$B50,$O/eval_noise0_seed50/event] names=[d300,d300_rel] baseline=d300 out=$O/vs_d300_seed50_noise0.md
 cogwam-rl compare evals=[$B50,$O/eval_noise0_seed50/event] names=[d300,d300_rel] baseline=d300 metric=ssr \
   out=$O/vs_d300_ssr_seed50_noise0.md
+# the no-state and Action-MoT models with the same option, data and steps (one core each, side by side,
+# 2026-12-18), for the semantic comparison and the decomposition
+P="steps=11000 threads=1 demo_episodes=300 data=[$D] model.relative_slots=true"
+cogwam-rl --no-progress pretrain experiment=suite_tiny_no_state name=suite_tiny_d300_rel_no_state $P &
+cogwam-rl --no-progress pretrain experiment=suite_tiny_action_only name=suite_tiny_d300_rel_action_only $P &
+wait
+cogwam-rl --no-progress evaluate checkpoint=runs/suite_tiny_d300_rel_no_state gate=sync $E out=$R/no_state &
+cogwam-rl --no-progress evaluate checkpoint=runs/suite_tiny_d300_rel_action_only gate=sync $E out=$R/action_only &
+wait
+cogwam-rl compare evals=[$R/no_state,$R/event] names=[no_state,cogwam_event] baseline=no_state out=$O/semantic_noise0.md
+cogwam-rl compare evals=[$R/no_state,$R/event,$R/oracle_state] names=[no_state,cogwam_event,cogwam_oracle_state] \
+  baseline=no_state metric=ssr out=$O/semantic_ssr_noise0.md
+cogwam-rl compare evals=[$R/action_only,$R/no_state,$R/event] names=[action_mot,world_action_no_state,cogwam] \
+  baseline=action_mot out=$O/decomposition_noise0.md
+cogwam-rl compare evals=[$R/no_state,$R/oracle_state] names=[no_state,cogwam_oracle_state] baseline=no_state \
+  out=$O/semantic_oracle_state_noise0.md
+# checkpoints copied: runs/suite_tiny_d300_rel_{no_state,action_only}/{checkpoint,config.yaml,summary.json,
+# plots/training.png} -> results/suite_tiny_d300_rel_{no_state,action_only}/
