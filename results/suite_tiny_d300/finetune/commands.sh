@@ -101,3 +101,10 @@ for set in eval eval_seed50; do
   cogwam-rl compare evals=[$ref/oracle,$evals] names=[oracle,$names] baseline=oracle metric=regen out=$F/compare_needless${sfx}_vs_oracle.md
   cogwam-rl compare evals=[$ref/sync,$evals] names=[sync,$names] baseline=sync metric=success out=$F/compare_needless${sfx}_vs_sync.md
 done
+# ppo_noop80_oracle_late06_seed1 (2026-12-18, after the tables above; not in the compare tables): training seed 1
+cogwam-rl --no-progress finetune algo=ppo_gate checkpoint=$F/ppo_noop_fast80 noise_scale=0 algo.regen_cost=0.0 \
+  algo.needless_cost=1.0 algo.late_cost=0.6 algo.lr=3e-3 algo.kl_coef=0.02 \
+  algo.iterations=40 seed=1 out=runs/d300_ppo_noop80_oracle_late06_seed1                      # 447 s
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop80_oracle_late06_seed1 $E out=$F/eval/ppo_noop80_oracle_late06_seed1
+cogwam-rl --no-progress evaluate checkpoint=runs/d300_ppo_noop80_oracle_late06_seed1 gate=event $S \
+  out=$F/eval_seed50/ppo_noop80_oracle_late06_seed1

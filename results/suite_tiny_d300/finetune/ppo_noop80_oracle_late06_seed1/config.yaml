@@ -1,0 +1,44 @@
+name: ppo_gate
+checkpoint: results/suite_tiny_d300/finetune/ppo_noop_fast80
+tasks:
+- sequence_press
+- handover
+- stack
+- fill_box
+- drawer
+variant: std
+max_steps: 0
+out: runs/d300_ppo_noop80_oracle_late06_seed1
+seed: 1
+threads: 2
+logger: csv
+resume: false
+noise_scale: 0.0
+algo:
+  name: ppo_gate
+  iterations: 40
+  num_envs: 10
+  frames_per_batch: 360
+  epochs: 4
+  minibatch: 64
+  lr: 0.003
+  value_lr: 0.001
+  clip_epsilon: 0.2
+  gamma: 0.99
+  lmbda: 0.95
+  entropy_coeff: 0.01
+  critic_coeff: 0.5
+  max_grad_norm: 1.0
+  kl_coef: 0.02
+  value_hidden: 64
+  regen_cost: 0.0
+  stale_cost: 0.0
+  noop_cost: 0.0
+  needless_cost: 1.0
+  late_cost: 0.6
+  dense_scale: 0.0
+  budget: 0.0
+  lagrange_lr: 0.05
+  lagrange_max: 2.0
+  parallel: false
+  checkpoint_every: 5
