@@ -30,6 +30,9 @@ from cogwam_rl.atomic import write_bytes_atomic, write_json_atomic
 from cogwam_rl.envs import task_versions
 
 RECORD_FORMAT = "cogwam-rl/eval-episode-1"
+LATER_MODEL_FIELDS = {"relative_slots": False}
+"""``ModelConfig`` fields added after records were first cached, with their defaults: a policy at the
+default leaves them out of its fingerprint, so its earlier records stay valid. Add each new field here."""
 
 
 def policy_fingerprint(policy) -> str:
@@ -37,8 +40,9 @@ def policy_fingerprint(policy) -> str:
     sampler ``noise_scale`` other than 1."""
     h = hashlib.sha256()
     model = asdict(policy.cfg)
-    if not model.get("relative_slots"):  # fields added later hash as before while at their defaults
-        model.pop("relative_slots", None)
+    for name, default in LATER_MODEL_FIELDS.items():  # at their defaults they hash as before they existed
+        if model.get(name) == default:
+            model.pop(name, None)
     meta = {"model": model, "spec": policy.policy_spec.to_dict(), "vocab": policy.tokenizer.hash}
     if policy.noise_scale != 1.0:  # the default leaves the keys of earlier runs as they were
         meta["noise_scale"] = float(policy.noise_scale)
