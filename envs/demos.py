@@ -47,6 +47,8 @@ class DemosConfig:
     episodes: seeds attempted per task and variant (failed episodes are dropped and counted).
     workers: worker processes.
     noise_std: expert action noise (DART-style); the clean action is what is recorded.
+    rest_jitter: idle arms rest at a random offset from home, redrawn at every stage change (metres; see
+        :class:`~cogwam_rl.envs.experts.Expert`), so that an idle arm's pose does not show the next subtask.
     obs_mode: ``state`` or ``state+pixels``.
     image_size: camera image side when pixels are recorded.
     val_fraction: share of episodes in the validation split (every k-th episode).
@@ -60,6 +62,7 @@ class DemosConfig:
     episodes: int = 50
     workers: int = 2
     noise_std: float = 0.0
+    rest_jitter: float = 0.0
     obs_mode: str = "state"
     image_size: int = 64
     val_fraction: float = 0.1
@@ -86,7 +89,7 @@ def rollout_episode(
     if the expert failed."""
     env = _env(task, variant, cfg.obs_mode, cfg.image_size)
     obs, info = env.reset(seed=seed)
-    expert = make_expert(env, noise_std=0.0, seed=seed)
+    expert = make_expert(env, noise_std=0.0, seed=seed, rest_jitter=cfg.rest_jitter)
     rng = np.random.default_rng([seed, 5])
     observations, infos, actions, rewards = [obs], [info], [], []
     terminated = truncated = False
@@ -221,6 +224,8 @@ def make_demos(cfg: DemosConfig, progress: bool = True) -> dict:
         raise ValueError(f"obs_mode must be 'state' or 'state+pixels', got {cfg.obs_mode!r}")
     if cfg.episodes < 1 or cfg.shard_episodes < 1 or cfg.workers < 1:
         raise ValueError("episodes, shard_episodes and workers must be >= 1")
+    if not cfg.rest_jitter >= 0:
+        raise ValueError(f"rest_jitter must be >= 0 (metres), got {cfg.rest_jitter}")
     logging.getLogger("torchrl").setLevel(logging.WARNING)  # one storage per shard: no INFO lines
     out = Path(cfg.out)
     shards_dir = out / "shards"
@@ -301,8 +306,15 @@ def _is_val(index: int, fraction: float) -> bool:
     return index % period == period - 1
 
 
+LATER_FIELDS = {"rest_jitter": 0.0}
+"""Config fields added after datasets were made: left out of the resume fingerprint at their default."""
+
+
 def _load_or_start(meta_path: Path, cfg: DemosConfig, tokenizer: Tokenizer) -> dict:
     fingerprint = {k: v for k, v in asdict(cfg).items() if k not in ("workers", "out")}
+    for name, default in LATER_FIELDS.items():  # datasets made before a field existed still resume
+        if fingerprint[name] == default:
+            del fingerprint[name]
     if meta_path.exists():
         meta = json.loads(meta_path.read_text())
         if meta.get("layout_version") != LAYOUT_VERSION:

@@ -159,3 +159,16 @@ def test_demos_recorded_with_an_older_task_version_are_refused(tmp_path):
         check_demo_versions(folder)
     check_demo_versions(folder, ["handover"])  # the handover part is still current
     check_task_versions(task_versions(), None, "x")
+
+
+def test_rest_jitter_enters_the_resume_fingerprint_only_when_set(dataset_dir, tmp_path):
+    """Datasets made before ``rest_jitter`` existed resume at its default; another value is refused."""
+    assert "rest_jitter" not in json.loads((dataset_dir / "metadata.json").read_text())["config"]
+    out = tmp_path / "jitter"
+    shutil.copytree(dataset_dir, out)
+    cfg = dict(episodes=4, shard_episodes=2, workers=1, val_fraction=0.25, out=str(out))
+    with pytest.raises(ValueError, match="another config"):
+        make_demos(DemosConfig(TASKS, rest_jitter=0.05, **cfg), progress=False)
+    with pytest.raises(ValueError, match="rest_jitter"):
+        make_demos(DemosConfig(TASKS, rest_jitter=-1.0, **cfg), progress=False)
+    assert make_demos(DemosConfig(TASKS, **cfg), progress=False)["complete"]

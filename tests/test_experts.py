@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import cogwam_rl.envs as E
@@ -72,3 +73,42 @@ def test_success_tables_100_seeds(task, variant):
     assert entry["none"]["success_rate"] >= 0.95, entry["none"]["failures"]
     assert entry["perturbed"]["success_rate"] >= 0.80
     assert entry["random_policy"]["successes"] == 0
+
+
+def test_rest_jitter_redraws_idle_rest_poses_per_stage_and_the_expert_still_succeeds():
+    """``rest_jitter``: an idle arm waits at HOME plus an offset in the documented box, drawn anew at every
+    stage change; at 0 it waits exactly at HOME; every task's expert still completes."""
+    from cogwam_rl.envs.base import HOME
+
+    j = 0.05
+    for task in TASKS:
+        env = E.make(task)
+        obs, info = env.reset(seed=0)
+        expert = E.make_expert(env, seed=0, rest_jitter=j)
+        assert (E.make_expert(env, seed=0).rest_pose("left") == np.asarray(HOME["left"])).all()
+        rests, near = {}, []
+        done = False
+        while not done:
+            stage = info["stage_index"]
+            for arm in ("left", "right"):
+                rests.setdefault((stage, arm), expert.rest_pose(arm))
+            obs, _, term, trunc, info = env.step(expert.act(obs, info))
+            done = term or trunc
+            if task == "sequence_press" and info["stage_index"] == stage:
+                idle = "right" if info["subtask"].startswith("left") else "left"
+                near.append(np.linalg.norm(expert.ee(idle) - rests[(stage, idle)]))
+        assert info["success"], task
+        offsets = {k: v - np.asarray(HOME[k[1]]) for k, v in rests.items()}
+        for off in offsets.values():
+            assert abs(off[0]) <= j and abs(off[1]) <= j and -2 * j <= off[2] <= j / 2
+        left = [off for (_, arm), off in offsets.items() if arm == "left"]
+        assert len({tuple(o) for o in left}) == len(left) > 1  # a new offset at every stage
+        if task == "sequence_press":  # the idle arm really goes there: within 1.5 cm at some step
+            assert min(near) < 0.015
+
+
+def test_rest_jitter_must_be_non_negative():
+    env = E.make("drawer")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="rest_jitter"):
+        E.make_expert(env, rest_jitter=-0.01)

@@ -18,15 +18,17 @@ EXPERTS: dict[str, type[Expert]] = {
 }
 
 
-def make_expert(env, *, noise_std: float = 0.0, seed: int | None = None) -> Expert:
+def make_expert(env, *, noise_std: float = 0.0, seed: int | None = None, rest_jitter: float = 0.0) -> Expert:
     """The scripted expert for ``env``'s task, with ``reset()`` and ``act(obs, info) -> action``.
 
     Args:
         env: an env from :func:`cogwam_rl.envs.make` (wrappers are looked through).
         noise_std: Gaussian action noise std (DART-style), in normalised action units.
-        seed: seed of the noise generator.
+        seed: seed of the noise and rest-pose generators.
+        rest_jitter: idle arms rest at a random offset from home, redrawn every stage (metres; see
+            :class:`Expert`).
     """
-    return make_expert_for(env, EXPERTS, noise_std=noise_std, seed=seed)
+    return make_expert_for(env, EXPERTS, noise_std=noise_std, seed=seed, rest_jitter=rest_jitter)
 
 
 __all__ = ["EXPERTS", "Expert", "make_expert"]

@@ -29,19 +29,43 @@ class Expert:
     Args:
         env: the task env (wrappers are looked through).
         noise_std: std of Gaussian action noise (DART-style), in normalised action units.
-        seed: seed of the noise generator.
+        seed: seed of the noise and rest-pose generators.
+        rest_jitter: an idle arm rests at ``HOME`` plus an offset drawn anew at every stage change,
+            uniform in ``[-j, j]`` along x and y and ``[-2j, j/2]`` along z (``j = rest_jitter``, metres;
+            0 = exactly at ``HOME``). It makes an idle arm's pose carry no information about the next
+            subtask: with a fixed home, "this arm left home" shows which arm acts next, a cue a planner can
+            learn in place of its memory, and that a closed-loop policy's drifting idle arm then triggers.
     """
 
-    def __init__(self, env, noise_std: float = 0.0, seed: int | None = None) -> None:
+    def __init__(
+        self, env, noise_std: float = 0.0, seed: int | None = None, rest_jitter: float = 0.0
+    ) -> None:
         self.env: CogWAMEnv = env.unwrapped
         self.task = self.env.task
         self.noise_std = float(noise_std)
+        if not rest_jitter >= 0.0:
+            raise ValueError(f"rest_jitter must be >= 0 (metres), got {rest_jitter}")
+        self.rest_jitter = float(rest_jitter)
         self.rng = np.random.default_rng(seed)
+        self.rest_rng = np.random.default_rng([0 if seed is None else seed, 7])
         self.reset()
 
     def reset(self) -> None:
         self.descending: dict[str, bool] = {arm: False for arm in ARMS}
         self.closing: dict[str, int] = {arm: 0 for arm in ARMS}
+        self._rest: tuple[int, dict[str, np.ndarray]] | None = None
+
+    def rest_pose(self, arm: str) -> np.ndarray:
+        """Where an idle ``arm`` waits: ``HOME``, plus the current stage's offset when ``rest_jitter > 0``."""
+        home = np.asarray(HOME[arm], float)
+        if not self.rest_jitter:
+            return home
+        stage = int(self.env.tracker.index)
+        if self._rest is None or self._rest[0] != stage:
+            j = self.rest_jitter
+            lo, hi = np.array([-j, -j, -2 * j]), np.array([j, j, j / 2])
+            self._rest = (stage, {a: self.rest_rng.uniform(lo, hi) for a in ARMS})
+        return home + self._rest[1][arm]
 
     def act(self, obs: Any = None, info: dict | None = None) -> np.ndarray:
         """The next ``[12]`` action in ``[-1, 1]`` (float32)."""
@@ -139,7 +163,9 @@ class Expert:
         return bool(np.linalg.norm(self.ee(arm) - np.asarray(target, float)) < tol)
 
     def home(self, arm: str, grip: float = GRIP_OPEN, speed: float = 1.0) -> np.ndarray:
-        return self.transit(arm, HOME[arm], grip=grip, safe_z=HOME[arm][2], speed=speed)
+        """Head for the arm's rest pose (:meth:`rest_pose`), across at its height."""
+        rest = self.rest_pose(arm)
+        return self.transit(arm, rest, grip=grip, safe_z=float(rest[2]), speed=speed)
 
 
 def grasp_yaw(object_yaw: float) -> float:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base import HOME
 from .base import GRIP_CLOSED, Expert
 
 PRESS_BELOW = 0.01  # pinch target below the cap top: fingertips push the cap through its travel
@@ -28,5 +27,5 @@ class SequencePressExpert(Expert):
         # The other arm waits at home. Pre-positioning it over its next button (task v1) made the pose
         # show the next subtask, a shortcut around the memory that closed-loop policies cannot rely on.
         other = "right" if arm == "left" else "left"
-        out[other] = self.transit(other, HOME[other], grip=GRIP_CLOSED, safe_z=HOME[other][2], speed=SPEED)
+        out[other] = self.home(other, grip=GRIP_CLOSED, speed=SPEED)
         return out

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..base import HOME
 from ..control import wrap_angle
 from ..layout import ARMS
 from ..tasks.stack import HALF, other_arm
@@ -232,7 +231,7 @@ class StackExpert(Expert):
     def _home(self, arm: str) -> np.ndarray:
         """Rise to ``RETREAT_Z`` where the hand is, then head home on a straight line up and out (an arm
         stretched over the far half of the table cannot rise to the home height in place)."""
-        p, home = self.ee(arm), np.asarray(HOME[arm])
+        p, home = self.ee(arm), self.rest_pose(arm)
         self.descending[arm] = False
         if p[2] < RETREAT_Z - 0.02 and np.linalg.norm(p[:2] - home[:2]) > 0.03:
             d_pos = self.env.arms[arm].desired(self.env.data)[0]
