@@ -56,3 +56,10 @@ cogwam-rl compare evals=[$R/no_state,$R/oracle_state] names=[no_state,cogwam_ora
   out=$O/semantic_oracle_state_noise0.md
 # checkpoints copied: runs/suite_tiny_d300_rel_{no_state,action_only}/{checkpoint,config.yaml,summary.json,
 # plots/training.png} -> results/suite_tiny_d300_rel_{no_state,action_only}/
+# the first grasp of the no-state and Action-MoT models with the option (2026-12-18, 111 s): why the no-state
+# model wins fill_box (its first pick is closer: median 0.9 cm against CogWAM's 1.7-1.8)
+python results/suite_tiny_d300/reach.py $O/reach_models_noise0.md $R/no_state $R/action_only
+# the swap probe (2026-12-18, 85 s): at sequence_press's second transition the planner is right in 15 of 22
+# episodes with the policy acting and 22 of 22 with the expert acting; every wrong answer turns right when
+# only the idle arm's proprio is taken from the expert-driven run (the policy's idle arm drifts 2-7 cm)
+python results/suite_tiny_d300_rel/idle_arm_probe.py results/suite_tiny_d300_rel $O/idle_arm_probe.md 30
