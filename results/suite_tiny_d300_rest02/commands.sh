@@ -17,3 +17,4 @@ wait
 cogwam-rl --no-progress evaluate checkpoint=$C gate=oracle $E out=$R/oracle &
 cogwam-rl --no-progress evaluate checkpoint=$C gate=sync $E out=$R/sync &
 wait
+python results/suite_tiny_d300_rel/idle_arm_probe.py results/suite_tiny_d300_rest02 results/suite_tiny_d300_rest02/idle_arm_probe.md 30   # 41 s
