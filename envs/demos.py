@@ -36,7 +36,11 @@ from cogwam_rl.seeds import seed_for
 from cogwam_rl.tokenizer import Tokenizer
 
 from . import check_task_versions, list_tasks, make, make_expert, task_variants, task_versions
+from .control import ACTION_PER_ARM
+from .layout import ARMS
 from .scene import CAMERAS
+
+GRIP_INDEX = ACTION_PER_ARM - 1  # the gripper command within an arm's action block
 
 
 @dataclass
@@ -49,6 +53,9 @@ class DemosConfig:
     noise_std: expert action noise (DART-style); the clean action is what is recorded.
     rest_jitter: idle arms rest at a random offset from home, redrawn at every stage change (metres; see
         :class:`~cogwam_rl.envs.experts.Expert`), so that an idle arm's pose does not show the next subtask.
+    close_perturb: rate per control step of a :class:`ClosePerturbation` (0 = none): an open gripper low
+        over the table is shut in the executed action for a few steps while the recorded label stays the
+        expert's, so the data show the recovery from a grasp closed on nothing.
     obs_mode: ``state`` or ``state+pixels``.
     image_size: camera image side when pixels are recorded.
     val_fraction: share of episodes in the validation split (every k-th episode).
@@ -63,6 +70,7 @@ class DemosConfig:
     workers: int = 2
     noise_std: float = 0.0
     rest_jitter: float = 0.0
+    close_perturb: float = 0.0
     obs_mode: str = "state"
     image_size: int = 64
     val_fraction: float = 0.1
@@ -82,6 +90,56 @@ def _env(task: str, variant: str, obs_mode: str, image_size: int):
     return _ENVS[key]
 
 
+class ClosePerturbation:
+    """Recovery demonstrations for a missed grasp, DART-style: at rate ``rate`` per control step, an arm
+    whose gripper is open (opening above ``min_opening``) with its end effector below ``max_z`` gets its
+    executed gripper command forced shut for ``steps`` (a uniform draw) control steps; the caller records
+    the expert's clean action, so the labels show the gripper reopening and the approach going on.
+
+    Why: the clean expert never closes on nothing (0 of 20 noisy ``fill_box`` episodes show a gripper
+    shut without an item), while a closed-loop policy whose grasp misses by a few centimetres sits with a
+    shut, empty gripper for the rest of the episode, a state absent from its training data.
+    """
+
+    def __init__(
+        self,
+        rate: float,
+        rng: np.random.Generator,
+        max_z: float = 0.16,
+        min_opening: float = 0.06,
+        steps: tuple[int, int] = (8, 20),
+    ) -> None:
+        if not 0.0 <= rate <= 1.0:
+            raise ValueError(f"close_perturb must be in [0, 1] (a rate per control step), got {rate}")
+        self.rate, self.rng, self.max_z, self.min_opening = float(rate), rng, max_z, min_opening
+        self.steps = steps
+        self.arm: int | None = None  # index into ARMS of the arm held shut
+        self.left = 0
+
+    def __call__(self, env, action: np.ndarray) -> np.ndarray:
+        """The action to execute (``action`` itself when nothing is perturbed)."""
+        if self.rate <= 0.0:
+            return action
+        if self.arm is None:
+            env = env.unwrapped
+            eligible = [
+                i
+                for i, arm in enumerate(ARMS)
+                if env.arms[arm].opening(env.data) > self.min_opening
+                and env.arms[arm].ee_pos(env.data)[2] < self.max_z
+            ]
+            if not eligible or self.rng.random() >= self.rate:
+                return action
+            self.arm = int(self.rng.choice(eligible))
+            self.left = int(self.rng.integers(self.steps[0], self.steps[1] + 1))
+        action = action.copy()
+        action[self.arm * ACTION_PER_ARM + GRIP_INDEX] = -1.0
+        self.left -= 1
+        if self.left <= 0:
+            self.arm = None
+        return action
+
+
 def rollout_episode(
     task: str, variant: str, seed: int, cfg: DemosConfig, tokenizer: Tokenizer
 ) -> dict | None:
@@ -91,6 +149,7 @@ def rollout_episode(
     obs, info = env.reset(seed=seed)
     expert = make_expert(env, noise_std=0.0, seed=seed, rest_jitter=cfg.rest_jitter)
     rng = np.random.default_rng([seed, 5])
+    perturb = ClosePerturbation(cfg.close_perturb, np.random.default_rng([seed, 11]))
     observations, infos, actions, rewards = [obs], [info], [], []
     terminated = truncated = False
     while not (terminated or truncated):
@@ -98,6 +157,7 @@ def rollout_episode(
         executed = action
         if cfg.noise_std > 0:  # DART: execute a noisy action, record the expert's clean one
             executed = np.clip(action + rng.normal(0, cfg.noise_std, action.shape), -1, 1).astype(np.float32)
+        executed = perturb(env, executed)
         obs, reward, terminated, truncated, info = env.step(executed)
         observations.append(obs)
         infos.append(info)
@@ -226,6 +286,7 @@ def make_demos(cfg: DemosConfig, progress: bool = True) -> dict:
         raise ValueError("episodes, shard_episodes and workers must be >= 1")
     if not cfg.rest_jitter >= 0:
         raise ValueError(f"rest_jitter must be >= 0 (metres), got {cfg.rest_jitter}")
+    ClosePerturbation(cfg.close_perturb, np.random.default_rng())  # checks the rate before any work
     logging.getLogger("torchrl").setLevel(logging.WARNING)  # one storage per shard: no INFO lines
     out = Path(cfg.out)
     shards_dir = out / "shards"
@@ -306,7 +367,7 @@ def _is_val(index: int, fraction: float) -> bool:
     return index % period == period - 1
 
 
-LATER_FIELDS = {"rest_jitter": 0.0}
+LATER_FIELDS = {"rest_jitter": 0.0, "close_perturb": 0.0}
 """Config fields added after datasets were made: left out of the resume fingerprint at their default."""
 
 

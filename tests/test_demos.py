@@ -161,14 +161,82 @@ def test_demos_recorded_with_an_older_task_version_are_refused(tmp_path):
     check_task_versions(task_versions(), None, "x")
 
 
-def test_rest_jitter_enters_the_resume_fingerprint_only_when_set(dataset_dir, tmp_path):
-    """Datasets made before ``rest_jitter`` existed resume at its default; another value is refused."""
-    assert "rest_jitter" not in json.loads((dataset_dir / "metadata.json").read_text())["config"]
+def test_later_fields_enter_the_resume_fingerprint_only_when_set(dataset_dir, tmp_path):
+    """Datasets made before ``rest_jitter`` and ``close_perturb`` existed resume at their defaults; another
+    value is refused, and so is a value out of range."""
+    fingerprint = json.loads((dataset_dir / "metadata.json").read_text())["config"]
+    assert "rest_jitter" not in fingerprint and "close_perturb" not in fingerprint
     out = tmp_path / "jitter"
     shutil.copytree(dataset_dir, out)
     cfg = dict(episodes=4, shard_episodes=2, workers=1, val_fraction=0.25, out=str(out))
     with pytest.raises(ValueError, match="another config"):
         make_demos(DemosConfig(TASKS, rest_jitter=0.05, **cfg), progress=False)
+    with pytest.raises(ValueError, match="another config"):
+        make_demos(DemosConfig(TASKS, close_perturb=0.05, **cfg), progress=False)
     with pytest.raises(ValueError, match="rest_jitter"):
         make_demos(DemosConfig(TASKS, rest_jitter=-1.0, **cfg), progress=False)
+    with pytest.raises(ValueError, match="close_perturb"):
+        make_demos(DemosConfig(TASKS, close_perturb=1.5, **cfg), progress=False)
     assert make_demos(DemosConfig(TASKS, **cfg), progress=False)["complete"]
+
+
+def test_close_perturbation_shuts_an_open_low_gripper_for_a_bounded_span():
+    """``ClosePerturbation`` at rate 1: the first step with an open gripper below ``max_z`` forces that
+    arm's executed gripper command shut for 8 to 20 steps, leaves every other entry and the caller's
+    array alone, then lets go; at rate 0 it returns the action itself."""
+    from cogwam_rl.envs import make, make_expert
+    from cogwam_rl.envs.demos import GRIP_INDEX, ClosePerturbation
+    from cogwam_rl.envs.layout import ARMS
+
+    env = make("fill_box")
+    env.reset(seed=3)
+    expert = make_expert(env, seed=3)
+    identity = ClosePerturbation(0.0, np.random.default_rng(0))
+    perturb = ClosePerturbation(1.0, np.random.default_rng(0), max_z=0.12)
+    arms, data = env.unwrapped.arms, env.unwrapped.data
+    span, shut = 0, None
+    for _ in range(300):
+        action = expert.act()
+        before = action.copy()
+        eligible = [
+            i for i, a in enumerate(ARMS) if arms[a].opening(data) > 0.06 and arms[a].ee_pos(data)[2] < 0.12
+        ]
+        assert identity(env, action) is action
+        executed = perturb(env, action)
+        np.testing.assert_array_equal(action, before)
+        if shut is None:
+            if perturb.arm is None:  # nothing eligible: nothing changes
+                assert not eligible and executed is action
+                env.step(executed)
+                continue
+            shut = perturb.arm
+            assert shut in eligible
+        k = shut * 6 + GRIP_INDEX
+        assert executed[k] == -1.0
+        np.testing.assert_array_equal(np.delete(executed, k), np.delete(action, k))
+        span += 1
+        if perturb.arm is None:
+            break
+        env.step(executed)
+    assert 8 <= span <= 20, span
+    with pytest.raises(ValueError, match="close_perturb"):
+        ClosePerturbation(2.0, np.random.default_rng(0))
+
+
+def test_close_perturb_demos_show_the_recovery_from_an_empty_grasp():
+    """With ``close_perturb`` the recorded episode holds frames with a shut gripper whose label opens it
+    (the expert's recovery), and the expert still completes; without it there are none."""
+    from cogwam_rl.envs.demos import rollout_episode
+    from cogwam_rl.envs.layout import split_state
+    from cogwam_rl.envs.torchrl_env import default_tokenizer
+
+    tok = default_tokenizer()
+    shares = {}
+    for rate in (0.0, 0.1):
+        cfg = DemosConfig(["fill_box"], noise_std=0.1, close_perturb=rate)
+        ep = rollout_episode("fill_box", "std", 1001, cfg, tok)
+        assert ep is not None, rate  # the expert recovers and succeeds
+        gripper = split_state(ep["state"][:-1])["gripper"]
+        label_open = ep["action"][:, [5, 11]] > 0
+        shares[rate] = float(((gripper < 0.01) & label_open).any(-1).mean())
+    assert shares[0.0] == 0.0 and shares[0.1] > 0.02, shares
