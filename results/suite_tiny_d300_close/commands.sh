@@ -4,11 +4,11 @@
 # noise 0.1, rest_jitter=0.02) with one change to the data, close_perturb=0.05: recovery demonstrations
 # for a grasp closed on nothing. The reason: on jittered data fill_box fails by stalling, with a gripper
 # shut on nothing for most of a failed episode, a state the clean expert never shows
-# (fill_box_stall_probe.md). The training run had the machine to itself (2 threads).
+# (fill_box_stall_before_noise0.md). The training run had the machine to itself (2 threads): 1935 s.
 set -euo pipefail
 D=data/demos-all-std-300-noise0.1-rest0.02-close0.05
 cogwam-rl --no-progress demos episodes=300 workers=2 noise_std=0.1 rest_jitter=0.02 close_perturb=0.05 \
-  out=$D                                                                                          # 184 s
+  out=$D                                                                                          # 96 s
 cogwam-rl --no-progress pretrain experiment=suite_tiny name=suite_tiny_d300_close steps=11000 threads=2 \
   demo_episodes=300 data=[$D] model.relative_slots=true
 # Evaluation: 50 held-out seeds per task, noise_scale=0, as results/suite_tiny_d300_rest02 (same seeds: every
@@ -30,7 +30,7 @@ cogwam-rl compare evals=[$Q/event,$R/event] names=[rest02,close] baseline=rest02
   out=$C/vs_rest02_ssr_noise0.md
 cogwam-rl compare evals=[$Q/oracle_state,$R/oracle_state] names=[rest02,close] baseline=rest02 \
   out=$C/vs_rest02_oracle_state_noise0.md
-# Where failed fill_box episodes spend their time (1 thread each, side by side).
+# Where failed fill_box episodes spend their time (1 thread each, side by side; about 10 min).
 P=results/suite_tiny_d300_close/fill_box_stall_probe.py
 python $P $C/fill_box_stall_noise0.json 50 runs/suite_tiny_d300_close:event runs/suite_tiny_d300_close:oracle_state &
 python $P $C/fill_box_stall_before_noise0.json 50 results/suite_tiny_d300_rest02/checkpoint:event \
