@@ -36,3 +36,12 @@ python $P $C/fill_box_stall_noise0.json 50 runs/suite_tiny_d300_close:event runs
 python $P $C/fill_box_stall_before_noise0.json 50 results/suite_tiny_d300_rest02/checkpoint:event \
   results/suite_tiny_d300_rest/checkpoint:event &
 wait
+# The same count on handover (after results/suite_tiny_d300_rest02_seed1 existed; 1 thread each, side by side).
+python $P --task handover $C/handover_stall_noise0.json 50 runs/suite_tiny_d300_close:event &
+python $P --task handover $C/handover_stall_before_noise0.json 50 results/suite_tiny_d300_rest02/checkpoint:event \
+  results/suite_tiny_d300_rest02_seed1/checkpoint:event &
+wait
+# How the failed handover episodes end (1 thread each, side by side; about 2 min).
+python $C/handover_end_probe.py runs/suite_tiny_d300_close $C/handover_end_noise0.json &
+python $C/handover_end_probe.py results/suite_tiny_d300_rest02_seed1/checkpoint $C/handover_end_seed1_noise0.json &
+wait

@@ -5,7 +5,9 @@ and counts, per replanning tick, whether some arm's gripper is shut (opening < 1
 grasped, and whether that hand is also up in the air (above 8 cm). The same count runs for the scripted
 expert with the demonstrations' DART noise (0.1) and rest offset. Usage:
 
-    python results/suite_tiny_d300_close/fill_box_stall_probe.py OUT.json N_SEEDS CHECKPOINT:GATE ...
+    python fill_box_stall_probe.py [--task TASK] OUT.json N_SEEDS CHECKPOINT:GATE ...
+
+``--task`` (default ``fill_box``) runs the same count on ``handover`` (its one block).
 
 It writes OUT.json (per episode) and OUT.md (the table), and prints the table.
 """
@@ -26,15 +28,16 @@ from cogwam_rl.envs.torchrl_env import make_torchrl_env, policy_env_kwargs
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 
-TASK = "fill_box"
+TASK = "fill_box"  # --task changes it
 SHUT, AIR = 0.01, 0.08
 
 
 def shut_on_nothing(env) -> tuple[bool, bool]:
     """(some gripper is shut with no item in it, such a hand is above ``AIR``)."""
     task, shut, air = env.task, False, False
+    items = task.item_geoms[: task.n_items] if hasattr(task, "item_geoms") else [task.block_geom]
     for arm in ARMS:
-        held = any(env.grasped(arm, int(g)) for g in task.item_geoms[: task.n_items])
+        held = any(env.grasped(arm, int(g)) for g in items)
         if env.arms[arm].opening(env.data) < SHUT and not held:
             shut = True
             air = air or env.arms[arm].ee_pos(env.data)[2] > AIR
@@ -104,7 +107,7 @@ def main(out: str, n: int, specs: list[str]) -> None:
     results["expert (DART 0.1, rest_jitter 0.02)"] = [expert_episode(1000 + i) for i in range(20)]
     Path(out).write_text(json.dumps(results, indent=1) + "\n")
     lines = [
-        f"# `fill_box`: ticks with a gripper shut on nothing (seeds {seeds[0]}-{seeds[-1]}, `noise_scale=0`)",
+        f"# `{TASK}`: ticks with a gripper shut on nothing (seeds {seeds[0]}-{seeds[-1]}, `noise_scale=0`)",
         "",
         "Share of replanning ticks (expert: control steps) where some gripper is shut (opening < 1 cm) with",
         "no item in it; in brackets, with that hand above 8 cm. A failed episode counts as stalled when the",
@@ -120,4 +123,7 @@ def main(out: str, n: int, specs: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], int(sys.argv[2]), sys.argv[3:])
+    args = sys.argv[1:]
+    if args[:1] == ["--task"]:
+        TASK, args = args[1], args[2:]
+    main(args[0], int(args[1]), args[2:])
