@@ -32,10 +32,16 @@ TASK = "fill_box"  # --task changes it
 SHUT, AIR = 0.01, 0.08
 
 
+ITEMS = {  # the geoms a gripper may hold, per task the probe knows
+    "fill_box": lambda task: task.item_geoms[: task.n_items],
+    "handover": lambda task: [task.block_geom],
+}
+
+
 def shut_on_nothing(env) -> tuple[bool, bool]:
     """(some gripper is shut with no item in it, such a hand is above ``AIR``)."""
-    task, shut, air = env.task, False, False
-    items = task.item_geoms[: task.n_items] if hasattr(task, "item_geoms") else [task.block_geom]
+    shut, air = False, False
+    items = ITEMS[env.task.name](env.task)
     for arm in ARMS:
         held = any(env.grasped(arm, int(g)) for g in items)
         if env.arms[arm].opening(env.data) < SHUT and not held:
@@ -44,16 +50,19 @@ def shut_on_nothing(env) -> tuple[bool, bool]:
     return shut, air
 
 
-def policy_episode(policy, seed: int) -> dict:
-    env = make_torchrl_env(TASK, **policy_env_kwargs(policy))
+def rollout(policy, task: str, seed: int, observe) -> tuple[list, bool]:
+    """One closed-loop episode, one env; ``observe(sim)`` at every replanning tick before acting.
+
+    Returns the observations and whether the episode succeeded.
+    """
+    env = make_torchrl_env(task, **policy_env_kwargs(policy))
     env.append_transform(policy.make_tensordict_primer())
     env.set_seed(seed)
     td, sim = env.reset(), env.base_env.gym_env.unwrapped
-    ticks = shut = air = 0
+    seen = []
     try:
         while True:
-            s, a = shut_on_nothing(sim)
-            ticks, shut, air = ticks + 1, shut + s, air + a
+            seen.append(observe(sim))
             with torch.no_grad():
                 td = env.step(policy(td))
             if bool(td.get(("next", "done"))):
@@ -61,7 +70,13 @@ def policy_episode(policy, seed: int) -> dict:
             td = step_mdp(td)
     finally:
         env.close()
-    return {"seed": seed, "success": bool(sim.tracker.success), "shut": shut / ticks, "air": air / ticks}
+    return seen, bool(sim.tracker.success)
+
+
+def policy_episode(policy, seed: int) -> dict:
+    seen, success = rollout(policy, TASK, seed, shut_on_nothing)
+    shut, air = np.mean(seen, axis=0)
+    return {"seed": seed, "success": success, "shut": float(shut), "air": float(air)}
 
 
 def expert_episode(seed: int, noise: float = 0.1, rest_jitter: float = 0.02) -> dict:
@@ -126,4 +141,6 @@ if __name__ == "__main__":
     args = sys.argv[1:]
     if args[:1] == ["--task"]:
         TASK, args = args[1], args[2:]
+        if TASK not in ITEMS:
+            sys.exit(f"--task must be one of {sorted(ITEMS)}, got {TASK!r}")
     main(args[0], int(args[1]), args[2:])
