@@ -18,3 +18,21 @@ cogwam-rl compare evals=[$R/sync,$Q/oracle_state,$S1/oracle_state] \
 # Does the no-state model stall on fill_box? (1 thread)
 python results/suite_tiny_d300_close/fill_box_stall_probe.py $N/fill_box_stall_noise0.json 50 \
   runs/suite_tiny_d300_rest02_no_state:sync
+# How the first fill_box grasp goes (2026-12-22, 1 thread per probe, two probes at a time; about 7 min per 50
+# episodes with the machine to the probes): aim or recovery? The episodes of each run go into one file.
+P=results/suite_tiny_d300_rest02_no_state/fill_box_grasp_probe.py
+python $P /tmp/gp/b.json 50 results/suite_tiny_d300_rest02_no_state/checkpoint:sync expert &
+python $P /tmp/gp/a.json 50 results/suite_tiny_d300_rest02/checkpoint:oracle_state \
+  results/suite_tiny_d300_rest02_seed1/checkpoint:oracle_state &
+wait
+python $P /tmp/gp/d.json 50 results/suite_tiny_d300_rel_no_state/checkpoint:sync &
+python $P /tmp/gp/c.json 50 results/suite_tiny_d300_rel/checkpoint:oracle_state &
+wait
+python - <<'PY'  # one file, in the order of the table
+import json
+out = {}
+for f in "badc":
+    out.update(json.load(open(f"/tmp/gp/{f}.json")))
+json.dump(out, open("results/suite_tiny_d300_rest02_no_state/fill_box_grasp_noise0.json", "w"), indent=1)
+PY
+python $P --table $N/fill_box_grasp_noise0.md $N/fill_box_grasp_noise0.json
