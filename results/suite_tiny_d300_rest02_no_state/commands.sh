@@ -33,6 +33,7 @@ import json
 out = {}
 for f in "badc":
     out.update(json.load(open(f"/tmp/gp/{f}.json")))
+out = {"expert": out.pop("expert"), **out}
 json.dump(out, open("results/suite_tiny_d300_rest02_no_state/fill_box_grasp_noise0.json", "w"), indent=1)
 PY
 python $P --table $N/fill_box_grasp_noise0.md $N/fill_box_grasp_noise0.json

@@ -79,6 +79,13 @@ class FirstGrasp:
         self.sim, self.step, self.attempt = sim, 0, None
         self.trail = {arm: [] for arm in ARMS}
 
+    def result(self, seed: int) -> dict:
+        """The episode's record: its seed, success and first attempt (None if it never tried)."""
+        a = self.attempt
+        if a is not None and a["caught"] is None:
+            a["caught"] = False  # the episode ended within CATCH_STEPS of the attempt
+        return {"seed": seed, "success": bool(self.sim.tracker.success), "first": a}
+
     def held(self, arm: str) -> bool:
         task = self.sim.task
         return any(self.sim.grasped(arm, int(task.item_geoms[i])) for i in range(task.n_items))
@@ -145,10 +152,7 @@ def episode(policy, seed: int) -> dict:
             td = step_mdp(td)
     finally:
         env.close()
-    a = watch.attempt
-    if a is not None and a["caught"] is None:
-        a["caught"] = False
-    return {"seed": seed, "success": bool(watch.sim.tracker.success), "first": a}
+    return watch.result(seed)
 
 
 def expert_episode(seed: int, noise: float = 0.1, rest_jitter: float = 0.02) -> dict:
@@ -165,10 +169,7 @@ def expert_episode(seed: int, noise: float = 0.1, rest_jitter: float = 0.02) -> 
         _, _, term, trunc, _ = env.step(action)
         done = term or trunc
     env.close()
-    a = watch.attempt
-    if a is not None and a["caught"] is None:
-        a["caught"] = False
-    return {"seed": seed, "success": bool(watch.sim.tracker.success), "first": a}
+    return watch.result(seed)
 
 
 def summarise(name: str, episodes: list[dict]) -> str:
@@ -205,11 +206,10 @@ def main(out: str, n: int, specs: list[str]) -> None:
     for spec in specs:
         if spec == EXPERT:
             results[spec] = [expert_episode(1000 + i) for i in range(n)]
-            print(summarise(spec, results[spec]), flush=True)
-            continue
-        checkpoint, gate = spec.rsplit(":", 1)
-        policy = load_policy(checkpoint, gate=gate, noise_scale=0.0)
-        results[spec] = [episode(policy, s) for s in seeds]
+        else:
+            checkpoint, gate = spec.rsplit(":", 1)
+            policy = load_policy(checkpoint, gate=gate, noise_scale=0.0)
+            results[spec] = [episode(policy, s) for s in seeds]
         print(summarise(spec, results[spec]), flush=True)
     Path(out).write_text(json.dumps(results, indent=1) + "\n")
     table(out, results, n)
