@@ -28,6 +28,16 @@ SPOTS = np.array([[-0.045, -0.035], [-0.045, 0.035], [0.045, -0.035], [0.045, 0.
 FINGER_REACH = 0.05  # finger centre distance from the item centre when open
 
 
+def item_yaw(xmat: np.ndarray) -> float:
+    """Yaw of a cube's vertical faces from its body rotation (9 numbers), in (-pi/4, pi/4] (a cube looks
+    the same every 90 deg)."""
+    rot = np.asarray(xmat).reshape(3, 3)
+    up = int(np.argmax(np.abs(rot[2])))
+    axis = rot[:, (up + 1) % 3]
+    yaw = float(np.arctan2(axis[1], axis[0]))
+    return float((yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4)
+
+
 def other_arm(arm: str) -> str:
     return "right" if arm == "left" else "left"
 
@@ -46,12 +56,7 @@ class FillBoxExpert(Expert):
         return [i for i in range(task.n_items) if env.grasped(arm, int(task.item_geoms[i]))]
 
     def _item_yaw(self, i: int) -> float:
-        """Yaw of the item's horizontal faces, in (-pi/4, pi/4] (a cube looks the same every 90 deg)."""
-        rot = self.env.data.xmat[self.task.item_bodies[i]].reshape(3, 3)
-        up = int(np.argmax(np.abs(rot[2])))
-        axis = rot[:, (up + 1) % 3]
-        yaw = float(np.arctan2(axis[1], axis[0]))
-        return float((yaw + np.pi / 4) % (np.pi / 2) - np.pi / 4)
+        return item_yaw(self.env.data.xmat[self.task.item_bodies[i]])
 
     def _clearance(self, i: int, yaw: float) -> float:
         """Free space around the two finger positions when grasping item ``i`` at gripper yaw ``yaw``."""

@@ -30,6 +30,7 @@ import torch
 from torchrl.envs.utils import step_mdp
 
 from cogwam_rl.envs import make, make_expert
+from cogwam_rl.envs.experts.fill_box import item_yaw
 from cogwam_rl.envs.layout import ARMS
 from cogwam_rl.envs.torchrl_env import make_torchrl_env, policy_env_kwargs
 from cogwam_rl.policy import load_policy
@@ -56,14 +57,6 @@ COLUMNS = [
     "solved after a catch | wrong arm | caught: dxy | z | yaw | speed | missed: dxy | z | yaw | speed |",
     "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
 ]
-
-
-def item_yaw(sim, i: int) -> float:
-    """Yaw of item ``i``'s vertical faces, folded to (-45, 45] degrees."""
-    rot = sim.data.xmat[sim.task.item_bodies[i]].reshape(3, 3)
-    up = int(np.argmax(np.abs(rot[2])))
-    axis = rot[:, (up + 1) % 3]
-    return float((np.arctan2(axis[1], axis[0]) + np.pi / 4) % (np.pi / 2) - np.pi / 4)
 
 
 def fold(angle: float) -> float:
@@ -123,7 +116,7 @@ class FirstGrasp:
             "planned_arm": task.arm_plan[0],
             "dxy": min(dist),
             "z": float(ee[2]),
-            "yaw_err": fold(yaw - item_yaw(sim, j)),
+            "yaw_err": fold(yaw - item_yaw(sim.data.xmat[task.item_bodies[j]])),
             "speed": float(np.linalg.norm(ee - back)) / SPEED_STEPS,
             "caught": None,
         }
