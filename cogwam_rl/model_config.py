@@ -29,6 +29,11 @@ class ModelConfig:
     relative_slots: every visible object's slot token also sees its position relative to each arm's
         end-effector, at two scales (see :class:`~cogwam_rl.encoders.StateEncoder`). Off in the presets, so
         checkpoints from before the option load and hash as they did.
+    separate_semantic: the semantic path (decision slot, generation) runs in a visual encoder and planner
+        of its own (``CogWAMModel.semantic_encoder`` / ``semantic_planner``), trained by ``L_sem`` only;
+        ``encoder`` / ``planner`` read the Semantic State as tokens for the WORLD / ACTION queries and
+        train by the world and action losses only, so the semantic objective pulls nothing the action
+        stream reads. Off in the presets (the paper shares one planner).
     decision_threshold: UPDATE when sigmoid-like P(UPDATE) >= threshold (the ``event`` gate).
     dropout: dropout everywhere (0 at these sizes).
     gen_on_keep: share of KEEP decision points whose generation target (``Memory Add: none.`` and the
@@ -62,6 +67,7 @@ class ModelConfig:
     world: bool = True
     shared_query: bool = False
     relative_slots: bool = False
+    separate_semantic: bool = False
     decision_threshold: float = 0.5
     dropout: float = 0.0
     teacher_path: str = ""

@@ -54,7 +54,8 @@ TIMING_ACT = ("timing", "act_ms")
 class Decision:
     """What :meth:`CogWAMPolicy.decide` computed for a batch: the encoded observation ``z``, the context
     cache ``ctx`` ([Z | instruction]), the semantic cache ``cache`` (ctx + S_{t-}), ``sem`` = S_{t-}
-    and the gate's input (logits and features)."""
+    and the gate's input (logits and features). With ``separate_semantic``, ``z`` and ``ctx`` are the
+    action path's and ``cache`` the semantic planner's own."""
 
     z: torch.Tensor
     z_mask: torch.Tensor | None
@@ -71,8 +72,13 @@ class CogWAMModel(nn.Module):
     def __init__(self, cfg: ModelConfig, spec: PolicySpec, *, load_teacher_file: bool = True) -> None:
         super().__init__()
         self.cfg, self.policy_spec = cfg, spec
+        if cfg.separate_semantic and not cfg.semantic:
+            raise ValueError("separate_semantic=True needs semantic=True (no semantic path to separate)")
         self.encoder = VisualEncoder(cfg, spec.state, spec.cameras, spec.image_size)
         self.planner = Planner(cfg, spec.vocab_size)
+        if cfg.separate_semantic:  # registered only then: shared models keep their state-dict names
+            self.sem_encoder = VisualEncoder(cfg, spec.state, spec.cameras, spec.image_size)
+            self.sem_planner = Planner(cfg, spec.vocab_size)
         self.mot = WorldActionMoT(cfg)
         # the frozen world target (paper: a frozen DINOv3): fixed projection for states, a pretrained
         # conv encoder for pixels (its weights travel in the checkpoint's state dict)
@@ -87,6 +93,23 @@ class CogWAMModel(nn.Module):
         # trainer sets the demonstrations' statistics; they travel in the state dict
         self.register_buffer("action_mean", torch.zeros(cfg.action_dim))
         self.register_buffer("action_std", torch.ones(cfg.action_dim))
+
+    @property
+    def semantic_encoder(self) -> VisualEncoder:
+        """The encoder of the semantic path (decision, generation): ``encoder`` unless
+        ``cfg.separate_semantic``."""
+        return self.sem_encoder if self.cfg.separate_semantic else self.encoder
+
+    @property
+    def semantic_planner(self) -> Planner:
+        """The planner of the decision slot and the generation: ``planner`` unless
+        ``cfg.separate_semantic`` (``planner`` always answers the WORLD / ACTION queries)."""
+        return self.sem_planner if self.cfg.separate_semantic else self.planner
+
+    def set_state_normalization(self, mean: torch.Tensor, std: torch.Tensor) -> None:
+        """The state statistics of every visual encoder (``encoder`` and a separate ``sem_encoder``)."""
+        for enc in {id(e): e for e in (self.encoder, self.semantic_encoder)}.values():
+            enc.state_encoder.set_normalization(mean, std)
 
     def set_action_normalization(self, mean: torch.Tensor, std: torch.Tensor, floor: float = 0.05) -> None:
         """Flow matching then runs on ``(action - mean) / std`` (``std`` clamped to ``floor``, so a dim the
@@ -108,7 +131,10 @@ class CogWAMModel(nn.Module):
         def count(m: nn.Module) -> int:
             return sum(p.numel() for p in m.parameters())
 
-        out = {name: count(getattr(self, name)) for name in ("encoder", "planner", "mot", "teacher")}
+        names = ["encoder", "planner", "mot", "teacher"]
+        if self.cfg.separate_semantic:
+            names += ["sem_encoder", "sem_planner"]
+        out = {name: count(getattr(self, name)) for name in names}
         out["trainable"] = sum(p.numel() for p in self.parameters() if p.requires_grad)
         return out
 
@@ -204,15 +230,17 @@ class CogWAMPolicy(TensorDictModuleBase):
         dev, b = self.device, td.batch_size[0]
         t0 = time.perf_counter()
         state = td.get(keys.STATE).to(dev) if keys.STATE in td.keys(True, True) else None
-        z, z_mask = self.model.encoder(state, self._images(td))
-        planner = self.model.planner
-        ctx = planner.encode_context(
-            z, z_mask, td.get(keys.INSTRUCTION).to(dev), td.get(keys.INSTRUCTION_LEN_KEY).to(dev)
-        )
+        images = self._images(td)
+        instruction = td.get(keys.INSTRUCTION).to(dev), td.get(keys.INSTRUCTION_LEN_KEY).to(dev)
+        z, z_mask = self.model.encoder(state, images)
+        ctx = self.model.planner.encode_context(z, z_mask, *instruction)
         out = Decision(z=z, z_mask=z_mask, ctx=ctx, cache=ctx)
         if self.cfg.semantic:
+            planner, sem_ctx = self.model.semantic_planner, ctx
+            if self.cfg.separate_semantic:
+                sem_ctx = planner.encode_context(*self.model.semantic_encoder(state, images), *instruction)
             out.sem = self._semantic(td, dev)
-            out.cache = planner.extend(ctx, *out.sem)
+            out.cache = planner.extend(sem_ctx, *out.sem)
             logits, features = planner.decide(out.cache)
             out.gate_input = GateInput(
                 n_decisions=td.get(keys.N_DECISIONS),
@@ -249,6 +277,8 @@ class CogWAMPolicy(TensorDictModuleBase):
                 cache = planner.extend(decision.ctx, *(x.to(dev) for x in new_sem))
                 write_update(td, update, *new_sem)
                 gen_ms = (time.perf_counter() - t1) * 1e3
+            elif self.cfg.separate_semantic:  # decide's cache is the semantic planner's, not this one's
+                cache = planner.extend(decision.ctx, *(x.to(dev) for x in new_sem))
             self._count(td, update, n_tokens, n_trunc, n_fail)
         t2 = time.perf_counter()
         _, h_act = planner.queries(cache)
@@ -296,7 +326,7 @@ class CogWAMPolicy(TensorDictModuleBase):
             subtask[rows] = td.get(keys.TRUE_SUBTASK)[rows]
             subtask_len[rows] = td.get(keys.TRUE_SUBTASK_LEN)[rows]
             return (memory, memory_len, subtask, subtask_len), n_tokens, n_trunc, n_fail
-        ids, lengths = self.model.planner.generate(cache, rows=update.to(cache_device(cache)))
+        ids, lengths = self.model.semantic_planner.generate(cache, rows=update.to(cache_device(cache)))
         sem_prev = (memory, memory_len, subtask, subtask_len)
         return apply_generations(self.tokenizer, rows, ids, lengths, sem_prev)
 

@@ -69,3 +69,23 @@ def test_fitting_a_fixed_batch_lowers_every_part(data, model):
     after = evaluate()
     for key in ("action", "decision", "generation"):
         assert after[key] < 0.8 * before[key], (key, before[key], after[key])
+
+
+def test_a_separate_semantic_path_splits_the_gradients(data):
+    """``separate_semantic``: L_action + L_world train the action path only, L_sem the semantic path only."""
+    model = make_policy(make_torchrl_env("handover"), "tiny", separate_semantic=True).model
+    model.train()
+    physical, semantic = data
+
+    def reached(module):
+        return sum(float(p.grad.abs().sum()) for p in module.parameters() if p.grad is not None)
+
+    phys = physical_losses(model, physical, torch.Generator().manual_seed(3))
+    (phys["action"] + phys["world"]).backward()
+    assert min(reached(model.encoder), reached(model.planner), reached(model.mot)) > 0
+    assert reached(model.sem_encoder) == 0 and reached(model.sem_planner) == 0
+    model.zero_grad(set_to_none=True)
+    sem = semantic_losses(model, semantic, ObjectiveConfig(gen_on_keep=1.0), torch.Generator().manual_seed(3))
+    (sem["decision"] + sem["generation"]).backward()
+    assert min(reached(model.sem_encoder), reached(model.sem_planner)) > 0
+    assert reached(model.encoder) == reached(model.planner) == reached(model.mot) == 0

@@ -28,7 +28,7 @@ from cogwam_rl.checkpoint import load_checkpoint
 from cogwam_rl.dataset import DemoDataset
 from cogwam_rl.envs.demos import DemosConfig, make_demos
 from cogwam_rl.model_config import ModelConfig
-from cogwam_rl.policy import load_policy
+from cogwam_rl.policy import load_model_config, load_policy
 
 
 @pytest.fixture(scope="module")
@@ -230,6 +230,22 @@ def test_a_short_run_writes_its_outputs_and_loads_as_a_policy(folder, tmp_path):
     torch.testing.assert_close(net.denormalize_action(net.normalize_action(a)), a)
     with pytest.raises(ValueError, match="resume=true"):
         train(_cfg(folder, out, steps=8), progress=False)
+
+
+def test_a_short_run_with_a_separate_semantic_path_samples_from_it(folder, tmp_path):
+    from cogwam_rl.algos.ppo_gate import freeze_all_but_gate
+
+    model = replace(load_model_config("tiny"), separate_semantic=True)
+    out = tmp_path / "sep"
+    train(_cfg(folder, out, steps=6, model=model, rho=[[0.0, 1.0]]), progress=False)
+    rows = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
+    assert all(r["ss_share"] > 0 for r in rows) and "val/decision_f1" in rows[-1]
+    policy = load_policy(out, gate="event")
+    enc, sem_enc = policy.model.encoder.state_encoder, policy.model.sem_encoder.state_encoder
+    assert torch.equal(enc.state_mean, sem_enc.state_mean) and torch.equal(enc.state_std, sem_enc.state_std)
+    trained = freeze_all_but_gate(policy)  # ppo_gate trains the semantic planner's head
+    assert trained and all(p.requires_grad for p in policy.model.sem_planner.decision_head.parameters())
+    assert not any(p.requires_grad for p in policy.model.planner.parameters())
 
 
 def test_loss_falls_over_a_short_run(folder, tmp_path):

@@ -41,7 +41,7 @@ def _fake_generation(policy, texts_by_row):
             ids[j, : len(e) - 1] = torch.tensor(e[:-1])
         return ids, torch.tensor([len(e) for e in enc])
 
-    policy.model.planner.generate = generate
+    policy.model.semantic_planner.generate = generate
 
 
 def _collect(env, policy, steps: int):
@@ -141,6 +141,38 @@ def test_checkpoint_round_trip(env, tmp_path):
     td = env.reset()
     assert torch.equal(policy(td.clone())[keys.ACTION], again(td.clone())[keys.ACTION])
     assert not any(p.name.endswith((".pt", ".pkl")) for p in (tmp_path / "ckpt").iterdir())
+
+
+def test_a_separate_semantic_path_decides_and_generates_with_its_own_planner(env, tmp_path):
+    policy = make_policy(env, "tiny", gate="sync", seed=1, separate_semantic=True)
+    net = policy.model
+    assert net.semantic_planner is net.sem_planner and net.semantic_planner is not net.planner
+    prefixes = {k.split(".")[0] for k in net.state_dict()}
+    assert {"encoder", "planner", "sem_encoder", "sem_planner", "mot"} <= prefixes
+    td = env.reset().unsqueeze(0)
+    logits = policy.decide(td.clone()).gate_input.logits
+    with torch.no_grad():
+        net.planner.decision_head.linear.bias.add_(torch.tensor([1.0, -1.0]))  # not read
+    torch.testing.assert_close(policy.decide(td.clone()).gate_input.logits, logits)
+    with torch.no_grad():
+        net.sem_planner.decision_head.linear.bias.add_(torch.tensor([1.0, -1.0]))
+    assert not torch.allclose(policy.decide(td.clone()).gate_input.logits, logits)
+    # UPDATE: the semantic planner's text becomes the state; KEEP: the action path reads S_{t-}
+    text = generation_target(["observe the order: red, blue, green"], "left arm: press the red button")
+    _fake_generation(policy, {0: text})
+    _, out = _tick(env, policy, env.reset())
+    ((memory, subtask),) = decode_state(out["next"], policy.tokenizer)
+    assert memory == "observe the order: red, blue, green." and subtask == "left arm: press the red button"
+    policy.set_gate("never")
+    kept, _ = _tick(env, policy, out["next"].clone())
+    assert kept[keys.ACTION].shape == (25, 12) and kept[keys.GATE_DECISION].item() == keys.KEEP
+    save_policy(policy, tmp_path / "sep")
+    again = load_policy(tmp_path / "sep", gate="never", seed=1)  # KEEP: the patched generation is not run
+    policy.generator.manual_seed(1)
+    assert again.cfg.separate_semantic
+    assert torch.equal(policy(td.clone())[keys.ACTION], again(td.clone())[keys.ACTION])
+    with pytest.raises(ValueError, match="separate_semantic=True needs semantic=True"):
+        make_policy(env, "tiny", semantic=False, separate_semantic=True)
 
 
 def test_relative_slots_round_trip_and_older_checkpoints_load_without_the_field(env, tmp_path):

@@ -44,20 +44,23 @@ def _images(model: CogWAMModel, batch: TensorDictBase) -> dict[str, torch.Tensor
     return {c: batch.get(keys.image_key(c)) for c in cams} if cams else None
 
 
-def encode_inputs(model: CogWAMModel, batch: TensorDictBase):
-    """``(Z_t, its mask, the [Z_t | instruction] planner cache)`` of a batch."""
-    z, z_mask = model.encoder(batch.get(keys.STATE), _images(model, batch))
-    ctx = model.planner.encode_context(
-        z, z_mask, batch.get(keys.INSTRUCTION), batch.get(keys.INSTRUCTION_LEN_KEY)
-    )
+def encode_inputs(model: CogWAMModel, batch: TensorDictBase, *, semantic: bool = False):
+    """``(Z_t, its mask, the [Z_t | instruction] planner cache)`` of a batch, for the action path or,
+    with ``semantic=True``, for the semantic path (the same modules unless ``separate_semantic``)."""
+    encoder = model.semantic_encoder if semantic else model.encoder
+    planner = model.semantic_planner if semantic else model.planner
+    z, z_mask = encoder(batch.get(keys.STATE), _images(model, batch))
+    ctx = planner.encode_context(z, z_mask, batch.get(keys.INSTRUCTION), batch.get(keys.INSTRUCTION_LEN_KEY))
     return z, z_mask, ctx
 
 
-def semantic_cache(model: CogWAMModel, ctx, batch: TensorDictBase):
-    """The context extended with the batch's ``keys.SEM_*`` (the context itself without a Semantic State)."""
+def semantic_cache(model: CogWAMModel, ctx, batch: TensorDictBase, *, semantic: bool = False):
+    """The context extended with the batch's ``keys.SEM_*`` (the context itself without a Semantic State);
+    ``semantic`` as in :func:`encode_inputs` (it must match the one ``ctx`` came from)."""
     if not model.cfg.semantic:
         return ctx
-    return model.planner.extend(
+    planner = model.semantic_planner if semantic else model.planner
+    return planner.extend(
         ctx,
         batch.get(keys.SEM_MEMORY),
         batch.get(keys.SEM_MEMORY_LEN),
@@ -112,9 +115,10 @@ def semantic_losses(
     """``{"decision": CE, "generation": CE}`` on a semantic batch (``DemoDataset.semantic_batch``)."""
     if not model.cfg.semantic:
         return {"decision": torch.zeros(()), "generation": torch.zeros(())}
-    _, _, ctx = encode_inputs(model, batch)
-    cache = semantic_cache(model, ctx, batch)  # S_{t-}
-    logits, _ = model.planner.decide(cache)
+    planner = model.semantic_planner
+    _, _, ctx = encode_inputs(model, batch, semantic=True)
+    cache = semantic_cache(model, ctx, batch, semantic=True)  # S_{t-}
+    logits, _ = planner.decide(cache)
     target, valid = batch.get(("target", "decision")), batch.get(("target", "valid"))
     decision = F.cross_entropy(logits[valid], target[valid]) if valid.any() else logits.sum() * 0.0
     rows = generation_mask(target.cpu(), cfg.gen_on_keep, generator).to(target.device)
@@ -124,8 +128,8 @@ def semantic_losses(
             batch.get(("target", "generation"))[rows],
             batch.get(("target", "generation_len"))[rows],
         )
-        gen_logits = model.planner.teacher_forced_logits(sub, gen_ids, gen_len)
-        generation = generation_loss(gen_logits, gen_ids, gen_len, model.planner.eos_id)
+        gen_logits = planner.teacher_forced_logits(sub, gen_ids, gen_len)
+        generation = generation_loss(gen_logits, gen_ids, gen_len, planner.eos_id)
     else:
         generation = logits.sum() * 0.0
     return {"decision": decision, "generation": generation}

@@ -51,9 +51,10 @@ def predicted_states(
         sem = data.semantic_at(idx)  # on the CPU; the model's inputs go to its device
         prev = tuple(sem.get(k) for k in SEM_ORDER)  # full width, as the policy carries it
         inputs = trim_padding(sem.clone()).to(module_device(model))
-        _, _, ctx = encode_inputs(model, inputs)
-        cache = semantic_cache(model, ctx, inputs)
-        logits, _ = model.planner.decide(cache)
+        planner = model.semantic_planner
+        _, _, ctx = encode_inputs(model, inputs, semantic=True)
+        cache = semantic_cache(model, ctx, inputs, semantic=True)
+        logits, _ = planner.decide(cache)
         update = (torch.softmax(logits.float(), -1)[:, 1] >= model.cfg.decision_threshold).cpu()
         rows = torch.nonzero(update).squeeze(-1)
         if len(rows) == 0:
@@ -61,15 +62,15 @@ def predicted_states(
         else:
             dev = logits.device
             if mode == "greedy":
-                ids, lens = model.planner.generate(cache, rows=update.to(dev))
+                ids, lens = planner.generate(cache, rows=update.to(dev))
             else:
                 target = sem.get(("target", "generation"))[rows].to(dev)
                 t_len = sem.get(("target", "generation_len"))[rows].to(dev)
-                out = model.planner.teacher_forced_logits(cache.select(update), target, t_len)
+                out = planner.teacher_forced_logits(cache.select(update), target, t_len)
                 pred = out.argmax(-1)
                 beyond = torch.arange(pred.shape[1], device=pred.device)[None] > t_len[:, None]
-                pred = pred.masked_fill(beyond, model.planner.pad_id)
-                ids, lens = _cut_at_eos(pred, model.planner.eos_id, model.planner.pad_id)
+                pred = pred.masked_fill(beyond, planner.pad_id)
+                ids, lens = _cut_at_eos(pred, planner.eos_id, planner.pad_id)
             new, _, _, fail = apply_generations(data.tokenizer, rows, ids.cpu(), lens.cpu(), prev)
     finally:
         model.train(was_training)

@@ -111,7 +111,7 @@ def build_model(cfg: PretrainConfig, train: DemoDataset) -> CogWAMModel:
     torch.manual_seed(cfg.seed)
     model = CogWAMModel(replace(cfg.model, horizon=spec.horizon, action_dim=spec.action_dim), spec)
     mean, std = train.state_stats()
-    model.encoder.state_encoder.set_normalization(mean, std)
+    model.set_state_normalization(mean, std)
     actions = train.td.get("action").double()
     model.set_action_normalization(actions.mean(0).float(), actions.std(0).float())
     return model

@@ -18,9 +18,10 @@ Data flow of one iteration:
 4. Budgeted variant: the per-UPDATE cost is a Lagrange multiplier moved toward a regenerations-per-episode
    budget after every iteration.
 
-Only ``model.planner.decision_head`` and the value head train. ``out/checkpoint`` is an ordinary policy
-checkpoint (``load_policy(out, gate="event")`` runs the fine-tuned head) with the value head, optimizer and
-schedule state beside it (``gate_trainer.safetensors`` / ``.json``) for ``resume=true``.
+Only the decision head (``model.semantic_planner.decision_head``) and the value head train.
+``out/checkpoint`` is an ordinary policy checkpoint (``load_policy(out, gate="event")`` runs the fine-tuned
+head) with the value head, optimizer and schedule state beside it (``gate_trainer.safetensors`` /
+``.json``) for ``resume=true``.
 """
 
 from __future__ import annotations
@@ -53,7 +54,14 @@ from .config import PPOGateConfig
 VALUE = "state_value"
 TRAINER = "gate_trainer"
 TRAINED = ("planner.decision_head",)
-"""The model parameters ``ppo_gate`` trains (prefixes of ``model.state_dict()`` names)."""
+"""The model parameters ``ppo_gate`` trains (prefixes of ``model.state_dict()`` names) of a shared-planner
+model; :func:`trained_prefixes` gives them for any model (``sem_planner.decision_head`` with
+``separate_semantic``)."""
+
+
+def trained_prefixes(model) -> tuple[str, ...]:
+    """The state-dict prefixes ``ppo_gate`` trains in ``model``: its semantic planner's decision head."""
+    return ("sem_planner.decision_head",) if model.cfg.separate_semantic else TRAINED
 
 
 def make_gate_actor(policy: CogWAMPolicy):
@@ -63,7 +71,7 @@ def make_gate_actor(policy: CogWAMPolicy):
     from torchrl.data import Categorical as CategoricalSpec
     from torchrl.modules import ProbabilisticActor
 
-    head = policy.model.planner.decision_head
+    head = policy.model.semantic_planner.decision_head
     module = TensorDictModule(head, in_keys=[keys.GATE_FEATURES], out_keys=[keys.GATE_LOGITS])
     return ProbabilisticActor(
         module,
@@ -86,9 +94,9 @@ def make_value_head(d_model: int, hidden: int):
 
 def freeze_all_but_gate(policy: CogWAMPolicy) -> list[nn.Parameter]:
     """Sets ``requires_grad`` on the decision head only; returns its parameters."""
-    trained = []
+    trained, prefixes = [], trained_prefixes(policy.model)
     for name, p in policy.model.named_parameters():
-        p.requires_grad_(name.startswith(TRAINED))
+        p.requires_grad_(name.startswith(prefixes))
         if p.requires_grad:
             trained.append(p)
     return trained
@@ -201,7 +209,7 @@ def _save(out: Path, policy, critic, opt, it: int, cost: float, cfg: PPOGateConf
         "algo": cfg.algo.name,
         "base": str(cfg.checkpoint),
         "iteration": it,
-        "trained": list(TRAINED),
+        "trained": list(trained_prefixes(policy.model)),
         "regen_cost": cost,
         "budget": cfg.algo.budget,
         "tasks": cfg.tasks,
@@ -253,7 +261,7 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
         raise ValueError(
             f"{cfg.checkpoint} has no Semantic State (semantic=false): there is no gate to train"
         )
-    reference = copy.deepcopy(policy.model.planner.decision_head).requires_grad_(False)
+    reference = copy.deepcopy(policy.model.semantic_planner.decision_head).requires_grad_(False)
     trained = freeze_all_but_gate(policy)
     actor = make_gate_actor(policy)
     critic = make_value_head(policy.cfg.d_model, a.value_hidden)
@@ -342,7 +350,7 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
             buffer.empty()
             buffer.extend(flat.select(*_loss_keys()))
             losses = _update(
-                loss_module, policy.model.planner.decision_head, reference, buffer, opt, a, len(flat)
+                loss_module, policy.model.semantic_planner.decision_head, reference, buffer, opt, a, len(flat)
             )
             if lagrange is not None:
                 cost = lagrange.update(regen_estimate(stats, mean_dec or 36.0))
