@@ -30,3 +30,14 @@ cogwam-rl compare evals=[$P/eval_noise0/event,$R/event,$Q/eval_noise0/event,$Q1/
 cogwam-rl compare evals=[$P/eval_noise0/oracle_state,$R/oracle_state,$Q/eval_noise0/oracle_state,$Q1/eval_noise0/oracle_state] \
   names=[separate_seed0,separate_seed1,shared_seed0,shared_seed1] baseline=separate_seed0 out=$S/seeds_oracle_state_noise0.md
 mkdir -p $S/checkpoint && cp $C/checkpoint/* $S/checkpoint/ && cp $C/{config.yaml,summary.json} $S/ && cp $C/plots/training.png $S/
+# Seeds 50-99 (the seeds 0-49 results met every event target but fill_box; is that the seeds?).
+T=$S/eval_noise0_seed50; E50="episodes=50 seed=50 workers=10 threads=1 cache=runs/eval_cache noise_scale=0"
+cogwam-rl --no-progress evaluate checkpoint=$C gate=event $E50 out=$T/event &
+cogwam-rl --no-progress evaluate checkpoint=$C gate=oracle $E50 out=$T/oracle &
+wait
+cogwam-rl --no-progress evaluate checkpoint=$C gate=sync $E50 out=$T/sync &
+cogwam-rl --no-progress evaluate checkpoint=$N/checkpoint gate=sync $E50 out=$T/no_state &
+wait
+cogwam-rl compare evals=[$T/sync,$T/event,$T/oracle] names=[sync,event,oracle] baseline=sync out=$S/gates_seed50_noise0.md
+cogwam-rl compare evals=[$T/oracle,$T/event] names=[oracle,event] baseline=oracle metric=regen out=$S/regen_seed50_noise0.md
+cogwam-rl compare evals=[$T/no_state,$T/event] names=[no_state,separate_seed1] baseline=no_state out=$S/vs_no_state_seed50_noise0.md
