@@ -310,6 +310,17 @@ def test_finetune_trains_only_the_gate_and_writes_a_loadable_checkpoint(checkpoi
     assert load_policy(out).gate.spec == "event"
 
 
+def test_finetune_of_a_separate_semantic_path_trains_only_its_decision_head(tmp_path):
+    env = make_torchrl_env(TASKS[0])
+    path = tmp_path / "pre"
+    save_policy(make_policy(env, "tiny", gate="event", separate_semantic=True), path / "checkpoint")
+    before = load_policy(path).model.state_dict()
+    finetune(_cfg(path, tmp_path, iterations=1, lr=1e-2), progress=False)
+    after = load_policy(tmp_path / "ft").model.state_dict()
+    changed = {k for k in before if not torch.equal(before[k], after[k])}
+    assert changed and all(k.startswith("sem_planner.decision_head.") for k in changed), changed
+
+
 def test_finetune_with_needless_cost_logs_the_rewards_own_count(checkpoint, tmp_path):
     cfg = _cfg(checkpoint, tmp_path, iterations=2, needless_cost=0.5, late_cost=0.1)
     rows = finetune(cfg, progress=False)["history"]
