@@ -274,10 +274,9 @@ class CogWAMPolicy(TensorDictModuleBase):
             t1 = time.perf_counter()
             new_sem, n_tokens, n_trunc, n_fail = self._regenerate(td, cache, decision.sem, update)
             if update.any():
-                cache = planner.extend(decision.ctx, *(x.to(dev) for x in new_sem))
                 write_update(td, update, *new_sem)
                 gen_ms = (time.perf_counter() - t1) * 1e3
-            elif self.cfg.separate_semantic:  # decide's cache is the semantic planner's, not this one's
+            if update.any() or self.cfg.separate_semantic:  # separate: decide's cache is the other planner's
                 cache = planner.extend(decision.ctx, *(x.to(dev) for x in new_sem))
             self._count(td, update, n_tokens, n_trunc, n_fail)
         t2 = time.perf_counter()

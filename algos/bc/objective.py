@@ -109,6 +109,13 @@ def _future_observation(model: CogWAMModel, batch: TensorDictBase) -> torch.Tens
     return batch.get(("future", "state"))
 
 
+def semantic_path_cache(model: CogWAMModel, batch: TensorDictBase):
+    """``[Z_t | instruction | S_{t-}]`` of a batch in the semantic path: what the decision slot and the
+    generation read (``model.semantic_planner``'s cache)."""
+    _, _, ctx = encode_inputs(model, batch, semantic=True)
+    return semantic_cache(model, ctx, batch, semantic=True)
+
+
 def semantic_losses(
     model: CogWAMModel, batch: TensorDictBase, cfg: ObjectiveConfig, generator: torch.Generator | None = None
 ) -> dict[str, torch.Tensor]:
@@ -116,8 +123,7 @@ def semantic_losses(
     if not model.cfg.semantic:
         return {"decision": torch.zeros(()), "generation": torch.zeros(())}
     planner = model.semantic_planner
-    _, _, ctx = encode_inputs(model, batch, semantic=True)
-    cache = semantic_cache(model, ctx, batch, semantic=True)  # S_{t-}
+    cache = semantic_path_cache(model, batch)  # S_{t-}
     logits, _ = planner.decide(cache)
     target, valid = batch.get(("target", "decision")), batch.get(("target", "valid"))
     decision = F.cross_entropy(logits[valid], target[valid]) if valid.any() else logits.sum() * 0.0

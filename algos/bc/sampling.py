@@ -26,7 +26,7 @@ from cogwam_rl.device import module_device
 from cogwam_rl.policy import CogWAMModel
 from cogwam_rl.semantic_state import apply_generations
 
-from .objective import encode_inputs, semantic_cache, trim_padding
+from .objective import semantic_path_cache, trim_padding
 
 MODES = ("greedy", "teacher_forced")
 SEM_ORDER = (keys.SEM_MEMORY, keys.SEM_MEMORY_LEN, keys.SEM_SUBTASK, keys.SEM_SUBTASK_LEN)
@@ -52,8 +52,7 @@ def predicted_states(
         prev = tuple(sem.get(k) for k in SEM_ORDER)  # full width, as the policy carries it
         inputs = trim_padding(sem.clone()).to(module_device(model))
         planner = model.semantic_planner
-        _, _, ctx = encode_inputs(model, inputs, semantic=True)
-        cache = semantic_cache(model, ctx, inputs, semantic=True)
+        cache = semantic_path_cache(model, inputs)
         logits, _ = planner.decide(cache)
         update = (torch.softmax(logits.float(), -1)[:, 1] >= model.cfg.decision_threshold).cpu()
         rows = torch.nonzero(update).squeeze(-1)

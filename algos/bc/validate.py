@@ -25,7 +25,7 @@ from cogwam_rl.flow_matching import euler_sample
 from cogwam_rl.labels import normalize, parse_generation
 from cogwam_rl.policy import CogWAMModel
 
-from .objective import encode_inputs, semantic_cache
+from .objective import encode_inputs, semantic_cache, semantic_path_cache
 
 
 @dataclass
@@ -133,8 +133,7 @@ def _semantic_metrics(model, data: DemoDataset, cfg: ValidationConfig, g) -> dic
         sem = data.semantic_at(chunk)
         targets.append(sem.get(("target", "decision")))
         sem = sem.to(dev)
-        _, _, ctx = encode_inputs(model, sem, semantic=True)
-        logits, _ = model.semantic_planner.decide(semantic_cache(model, ctx, sem, semantic=True))
+        logits, _ = model.semantic_planner.decide(semantic_path_cache(model, sem))
         preds.append((torch.softmax(logits, -1)[:, 1] >= model.cfg.decision_threshold).long().cpu())
     out = decision_scores(torch.cat(preds), torch.cat(targets))
     ups = data.pools["update"]
@@ -143,8 +142,7 @@ def _semantic_metrics(model, data: DemoDataset, cfg: ValidationConfig, g) -> dic
     match = fail = 0
     for chunk in ups.split(cfg.batch_size):
         sem = data.semantic_at(chunk).to(dev)
-        _, _, ctx = encode_inputs(model, sem, semantic=True)
-        ids, _ = model.semantic_planner.generate(semantic_cache(model, ctx, sem, semantic=True))
+        ids, _ = model.semantic_planner.generate(semantic_path_cache(model, sem))
         ids = ids.cpu()
         for j, i in enumerate(chunk.tolist()):
             parsed = parse_generation(data.tokenizer.decode(ids[j].tolist()))
