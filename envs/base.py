@@ -13,7 +13,7 @@ import numpy as np
 
 from . import layout
 from .control import ACTION_DIM, ACTION_PER_ARM, ArmController
-from .layout import ARMS
+from .layout import ARMS, HOME
 from .scene import CAMERAS, FINGER_RANGE, DualArmScene, SceneOptions
 from .stages import StageTracker
 from .tasks.base import Task
@@ -23,7 +23,6 @@ N_SUBSTEPS = 20
 OBS_MODES = ("state", "pixels", "state+pixels")
 REWARD_MODES = ("sparse", "stage", "dense")
 DENSE_SCALE = 0.02
-HOME = {"left": (-0.25, 0.0, 0.25), "right": (0.25, 0.0, 0.25)}
 ACTION_NAMES = tuple(f"{arm}.{n}" for arm in ARMS for n in ("dx", "dy", "dz", "dyaw", "dpitch", "gripper"))
 _MAX_QVEL = 1e3
 STATE_BOUND = 10.0  # every state entry is a position (m), angle (rad), quaternion or flag: |x| < 10

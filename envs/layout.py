@@ -36,6 +36,8 @@ DARK_RGBA = (0.08, 0.08, 0.08, 1.0)
 OBJECT_TYPES: tuple[str, ...] = ("block", "button", "lamp", "pad", "box", "item", "drawer", "handle")
 
 ARMS: tuple[str, ...] = ("left", "right")
+HOME = {"left": (-0.25, 0.0, 0.25), "right": (0.25, 0.0, 0.25)}
+"""Each arm's rest pose (hand position, m): where episodes start and idle arms wait."""
 ARM_DOF = 6
 PROPRIO_PER_ARM = ARM_DOF + 1 + 3 + 4
 PROPRIO_DIM = PROPRIO_PER_ARM * len(ARMS)

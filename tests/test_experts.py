@@ -78,7 +78,7 @@ def test_success_tables_100_seeds(task, variant):
 def test_rest_jitter_redraws_idle_rest_poses_per_stage_and_the_expert_still_succeeds():
     """``rest_jitter``: an idle arm waits at HOME plus an offset in the documented box, drawn anew at every
     stage change; at 0 it waits exactly at HOME; every task's expert still completes."""
-    from cogwam_rl.envs.base import HOME
+    from cogwam_rl.envs.layout import HOME
 
     j = 0.05
     for task in TASKS:

@@ -1,4 +1,5 @@
-"""``fill_box``: items inside the box are hidden (state and images), failures, arm plan, snapshots.
+"""``fill_box``: items inside the box are hidden (state and images), failures, the last stage (rest after
+the N-th item), arm plan, snapshots.
 
 Expert success from reset and perturbed states, a random policy, and the env checkers are the
 suite-wide tests (``test_experts.py``, ``test_checkers.py``, the slow 100-seed table in
@@ -17,9 +18,12 @@ from cogwam_rl.envs.base import CogWAMEnv
 from cogwam_rl.envs.experts.fill_box import FillBoxExpert
 from cogwam_rl.envs.tasks.fill_box import (
     BOX_INNER,
+    HOME_HOLD,
+    HOME_TOL,
     ITEM_HALF,
     MAX_ITEMS,
     MAX_TARGET,
+    REST_TEXT,
     STAGE_TEXT,
     FillBox,
     plan_arms,
@@ -48,7 +52,7 @@ def test_expert_uses_the_arms_of_the_stage_texts():
             if held and (not used or used[-1] != (arm, held[0])):
                 used.append((arm, held[0]))
     assert info["success"]
-    assert [STAGE_TEXT.format(arm=arm) for arm, _ in used] == info["stage_texts"]
+    assert [STAGE_TEXT.format(arm=arm) for arm, _ in used] + [REST_TEXT] == info["stage_texts"]
 
 
 # -- env contract ----------------------------------------------------------------------------------
@@ -139,9 +143,8 @@ def test_too_many_items_fail_and_a_fallen_item_fails():
     env = make_env("std")
     _, info = env.reset(seed=1)
     task = env.task
-    offsets = [(-0.05, -0.04), (-0.05, 0.04), (0.05, -0.04), (0.05, 0.04), (0.0, 0.0)]
     for i in range(task.n_target + 1):
-        _teleport_into_box(env, i, offsets[i])
+        _teleport_into_box(env, i, OFFSETS[i])
     _, _, term, _, info = env.step(np.zeros(12, np.float32))
     assert term and info["failed"] and info["failure_reason"] == "too many items in the box"
     assert not info["success"]
@@ -152,6 +155,67 @@ def test_too_many_items_fail_and_a_fallen_item_fails():
         _, _, term, trunc, info = env.step(np.zeros(12, np.float32))
         done = term or trunc
     assert info["failed"] and info["failure_reason"] == "an item fell off the table"
+
+
+OFFSETS = [(-0.05, -0.04), (-0.05, 0.04), (0.05, -0.04), (0.05, 0.04), (0.0, 0.0)]
+
+
+def _rest(env: CogWAMEnv, steps: int) -> dict:
+    """``steps`` control steps with zero actions (the hands stay where they are, at rest after reset)."""
+    info = {}
+    for _ in range(steps):
+        _, _, term, _, info = env.step(np.zeros(12, np.float32))
+        assert not term or info["success"]
+    return info
+
+
+def test_the_last_stage_needs_all_items_in_and_the_hands_at_rest_for_the_hold():
+    env = make_env("std")
+    _, info = env.reset(seed=1)
+    task = env.task
+    n = task.n_target
+    assert info["stage_texts"][-1] == REST_TEXT and len(info["stage_texts"]) == n + 1
+    # one item short: the hands rest for long, the last stage never completes
+    for i in range(n - 1):
+        _teleport_into_box(env, i, OFFSETS[i])
+    info = _rest(env, 3 * HOME_HOLD)
+    assert info["stage_index"] == n - 1 and not info["success"] and task.rest_steps == 0
+    # a hand away from rest: the N-th item in, the last stage waits for the hand
+    expert = FillBoxExpert(env)
+
+    def drive(target: str) -> dict:
+        left = (
+            expert.move("left", (-0.25, -0.15, 0.12), grip=1.0) if target == "away" else expert.home("left")
+        )
+        return env.step(np.concatenate([left, np.zeros(6)]).astype(np.float32))[-1]
+
+    for _ in range(40):
+        info = drive("away")
+    assert task._home_distances()[0] > HOME_TOL
+    _teleport_into_box(env, n - 1, OFFSETS[n - 1])
+    for _ in range(3 * HOME_HOLD):
+        info = drive("away")
+    assert info["stage_index"] == n and not info["success"] and task.rest_steps == 0
+    # back at rest, the stage completes once the hand has rested for HOME_HOLD steps
+    at_rest = None
+    for t in range(100):
+        info = drive("home")
+        if at_rest is None and max(task._home_distances()) < HOME_TOL:
+            at_rest = t
+        if info["success"]:
+            break
+    assert info["success"] and at_rest is not None and t - at_rest == HOME_HOLD - 1
+
+
+def test_resting_after_the_last_item_succeeds_at_the_hold():
+    env = make_env("std")
+    env.reset(seed=2)
+    task = env.task
+    for i in range(task.n_target):
+        _teleport_into_box(env, i, OFFSETS[i])
+    info = _rest(env, HOME_HOLD)
+    assert info["success"] and info["stage_index"] == task.n_target + 1
+    assert env.tracker.done_step[-1] - env.tracker.done_step[-2] == HOME_HOLD - 1
 
 
 def test_snapshot_restores_the_future_exactly():

@@ -1,6 +1,8 @@
 """Expert for ``fill_box``: one item at a time, the arm of the current stage (alternating) picks the
 nearest item on its side top-down, lifts it above the walls, carries it over a free spot of the box,
-lowers it a little and lets go; the other arm waits at home.
+lowers it a little and lets go; the other arm waits at home. After the N-th item both arms go back to
+``HOME`` itself, not to a jittered rest pose: the last stage (task v3) needs the hands within
+``HOME_TOL`` of it.
 
 Decisions come from the current sim state (privileged: the hidden target count and which items are
 inside), not from the stage index alone, so a fresh expert takes over from any state: an item held, an
@@ -13,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..layout import ARMS
+from ..layout import ARMS, HOME
 from ..tasks.fill_box import BOX_INNER, BOX_OUTER, ITEM_HALF, WALL_TOP, rect_distance, side_arm
 from .base import GRIP_CLOSED, GRIP_OPEN, Expert
 
@@ -108,8 +110,10 @@ class FillBoxExpert(Expert):
     def plan(self) -> dict[str, np.ndarray]:
         env, task = self.env, self.task
         remaining = task.n_target - task.n_in_box()
-        if env.tracker.success or task.failed or remaining <= 0:
+        if env.tracker.success or task.failed:
             return {arm: self._idle(arm) for arm in ARMS}
+        if remaining <= 0:
+            return {arm: self._go_home(arm) for arm in ARMS}
         planned = task.arm_plan[min(env.tracker.index, len(task.arm_plan) - 1)]
         held = {arm: self._holding(arm) for arm in ARMS}
         holders = [arm for arm in (planned, other_arm(planned)) if held[arm]]
@@ -163,6 +167,15 @@ class FillBoxExpert(Expert):
         if self._in_box(arm):
             return self._escape(arm)
         return self.home(arm)
+
+    def _go_home(self, arm: str) -> np.ndarray:
+        """The last stage: out of the box, then to ``HOME`` exactly (no rest jitter), and stay."""
+        self.target[arm] = None
+        self.closing[arm] = 0
+        if self._in_box(arm):
+            return self._escape(arm)
+        home = np.asarray(HOME[arm], float)
+        return self.transit(arm, home, grip=GRIP_OPEN, safe_z=float(home[2]))
 
     def _wait(self, arm: str) -> np.ndarray:
         """Keep holding an item, lifted, on the arm's own side, until the other arm is done."""

@@ -11,6 +11,14 @@ repeats the same sentence per item ("left arm: put an item into the box"), with 
 plan uses (alternating where both sides still have items): a memory must count completions of
 identical events. Putting more than N items in, or an item falling off the table, fails the episode.
 
+The checklist ends with a last stage, "both arms: go back to rest": after the N-th item both hands return
+to their rest poses (within ``HOME_TOL``) and stay there for ``HOME_HOLD`` control steps, with no hand on
+an item. Task v2 ended the episode with success as soon as the N-th item was in, so a policy without a
+memory that simply kept filling stopped at the right count; in v3 that policy reaches for an item more
+and fails, and only a policy that knows how many items went in stops and rests. Whether to stop is not
+in the current observation: with 1 to 3 spares of the same look, the items left on the table leave the
+count ambiguous.
+
 The box is a static body of four wall geoms (no lid) standing on the table; items rest on the table
 inside it. Items start on both sides of the table: the left arm takes items with ``x < 0``, the right
 arm items with ``x > 0``. ``std``: a fixed item colour and a fixed box pose; ``rand``: a random item
@@ -23,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..layout import COLORS, RGBA
+from ..layout import COLORS, HOME, RGBA
 from ..scene import DualArmScene
 from ..stages import Stage
 from .base import Slot, Task
@@ -59,6 +67,9 @@ INSTRUCTIONS = (
     "move {n} of the items into the box and leave the rest on the table",
 )
 STAGE_TEXT = "{arm} arm: put an item into the box"
+REST_TEXT = "both arms: go back to rest"
+HOME_TOL = 0.07  # hand distance from HOME (m) that counts as resting (the experts' rest jitter is < 5 cm)
+HOME_HOLD = 15  # control steps (0.6 s) both hands rest, all N items in, before the last stage completes
 
 
 def side_arm(x: float) -> str:
@@ -96,14 +107,16 @@ def rect_distance(p: np.ndarray, half: tuple[float, float]) -> float:
 class FillBox(Task):
     name = "fill_box"
     variants = ("std", "rand")
-    version = 2  # v2: MAX_ITEMS item slots in a per-episode order (the slot count no longer shows progress)
-    max_steps = STEPS_PER_ITEM * MAX_TARGET + 50
+    # v2: MAX_ITEMS item slots in a per-episode order (the slot count no longer shows progress);
+    # v3: the last stage, both arms back to rest after the N-th item (a policy must know when to stop)
+    version = 3
+    max_steps = STEPS_PER_ITEM * MAX_TARGET + 100
     description = "put N of several identical items into an opaque box, one by one (hidden progress)"
 
     @classmethod
     def all_texts(cls, variant: str = "std") -> list[str]:
         texts = [t.format(n=NUMBERS[n]) for n in range(MIN_TARGET, MAX_TARGET + 1) for t in INSTRUCTIONS]
-        return texts + [STAGE_TEXT.format(arm=arm) for arm in ("left", "right")]
+        return texts + [STAGE_TEXT.format(arm=arm) for arm in ("left", "right")] + [REST_TEXT]
 
     # -- construction ------------------------------------------------------------------------------
     def build(self, scene: DualArmScene) -> None:
@@ -151,6 +164,7 @@ class FillBox(Task):
         self.arm_plan = ["left"] * self.n_target
         self.hidden = np.zeros(MAX_ITEMS, dtype=bool)
         self.slot_order = np.arange(MAX_ITEMS)  # item body shown in each item slot
+        self.rest_steps = 0  # consecutive control steps resting with all N items in (the last stage)
 
     # -- episode -----------------------------------------------------------------------------------
     def reset(self, rng: np.random.Generator) -> None:
@@ -181,6 +195,7 @@ class FillBox(Task):
         self.arm_plan = plan_arms(self.n_target, n_left, self.n_items - n_left)
         self.instruction = INSTRUCTIONS[int(rng.integers(len(INSTRUCTIONS)))].format(n=NUMBERS[self.n_target])
         self.slot_order = rng.permutation(MAX_ITEMS)  # drawn last: the layout of a seed is as in v1
+        self.rest_steps = 0
         self._apply_model()
 
     def _ok(self, p: np.ndarray, taken: list[np.ndarray]) -> bool:
@@ -264,7 +279,25 @@ class FillBox(Task):
                     shaping=lambda a=arm: self._shaping(a),
                 )
             )
+        out.append(
+            Stage(REST_TEXT, lambda: not self.failed and self.rest_steps >= HOME_HOLD, shaping=self._rest_gap)
+        )
         return out
+
+    def _rest_gap(self) -> float:
+        """Sum of both hands' distances beyond ``HOME_TOL`` from their rest poses."""
+        return float(sum(max(d - HOME_TOL, 0.0) for d in self._home_distances()))
+
+    def _home_distances(self) -> list[float]:
+        return [
+            float(np.linalg.norm(self.env.arms[a].ee_pos(self.data) - HOME[a])) for a in ("left", "right")
+        ]
+
+    def resting(self) -> bool:
+        """All N items in the box, no finger on an item, and both hands within ``HOME_TOL`` of rest."""
+        if self.n_in_box() != self.n_target or any(self.touched(i) for i in range(self.n_items)):
+            return False
+        return max(self._home_distances()) < HOME_TOL
 
     def _shaping(self, arm: str) -> float:
         """Distance from the arm's hand to the nearest outside item plus that item's distance to the box."""
@@ -300,6 +333,7 @@ class FillBox(Task):
             self.fail("an item fell off the table")
         elif self.n_in_box() > self.n_target:
             self.fail("too many items in the box")
+        self.rest_steps = self.rest_steps + 1 if self.resting() else 0
 
     # -- snapshots ---------------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:
@@ -312,6 +346,7 @@ class FillBox(Task):
             "box_xy": self.box_xy.copy(),
             "arm_plan": list(self.arm_plan),
             "slot_order": self.slot_order.copy(),
+            "rest_steps": self.rest_steps,
         }
 
     def set_state(self, state: dict[str, Any]) -> None:
@@ -323,4 +358,5 @@ class FillBox(Task):
         self.box_xy = np.array(state["box_xy"])
         self.arm_plan = list(state["arm_plan"])
         self.slot_order = np.array(state["slot_order"])
+        self.rest_steps = int(state["rest_steps"])
         self._apply_model()
