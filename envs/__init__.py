@@ -37,11 +37,17 @@ def task_versions(tasks=None) -> dict[str, int]:
     return {name: _task_class(name).version for name in (list_tasks() if tasks is None else tasks)}
 
 
+def stale_task_versions(recorded: dict[str, int] | None, tasks) -> dict[str, tuple[int, int]]:
+    """``{task: (recorded, current)}`` for every task of ``tasks`` whose recorded version (1 when the
+    record predates versions) is not the current one."""
+    recorded = recorded or {}
+    return {t: (recorded.get(t, 1), v) for t, v in task_versions(tasks).items() if recorded.get(t, 1) != v}
+
+
 def check_task_versions(recorded: dict[str, int] | None, tasks, where: str) -> None:
     """Raises ``ValueError`` naming every task of ``tasks`` whose recorded version (1 when the record
     predates versions) is not the current one."""
-    recorded = recorded or {}
-    stale = {t: (recorded.get(t, 1), v) for t, v in task_versions(tasks).items() if recorded.get(t, 1) != v}
+    stale = stale_task_versions(recorded, tasks)
     if stale:
         detail = ", ".join(f"{t} v{old} (now v{new})" for t, (old, new) in stale.items())
         raise ValueError(f"{where} was recorded with older tasks: {detail}; regenerate it")
@@ -123,6 +129,7 @@ __all__ = [
     "ACTION_DIM",
     "CogWAMEnv",
     "check_task_versions",
+    "stale_task_versions",
     "EnvSnapshot",
     "Expert",
     "GateEnv",

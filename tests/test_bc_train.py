@@ -222,6 +222,7 @@ def test_a_short_run_writes_its_outputs_and_loads_as_a_policy(folder, tmp_path):
     assert policy.tokenizer.hash == DemoDataset(folder).tokenizer.hash
     meta = json.loads((out / "checkpoint" / "policy.json").read_text())
     assert meta["extra"]["step"] == 8 and meta["extra"]["tasks"] == ["sequence_press"]
+    assert meta["extra"]["task_versions"] == {"sequence_press": 2}  # what evaluate compares against
     mean = torch.tensor(meta["extra"]["state_stats"]["mean"])
     assert torch.allclose(policy.model.encoder.state_encoder.state_mean, mean)
     net = policy.model  # flow matching runs on normalised actions, with the demonstrations' statistics

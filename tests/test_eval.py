@@ -256,6 +256,26 @@ def test_evaluate_writes_records_outputs_and_reuses_the_cache(checkpoint, tmp_pa
     assert again["timing"]["episodes_cached"] == 2 and again["episodes"][:2] == result["episodes"]
 
 
+def test_evaluate_warns_when_the_checkpoint_was_trained_on_an_older_task_version(tmp_path):
+    from cogwam_rl.envs import task_versions
+
+    policy = make_policy(make_torchrl_env(TASK), "tiny", gate="event")
+    current = task_versions([TASK])
+    old = {TASK: current[TASK] - 1}
+    for name, versions in (("old", old), ("current", current)):
+        save_policy(
+            policy, tmp_path / name / "checkpoint", extra={"tasks": [TASK], "task_versions": versions}
+        )
+    cfg = dict(episodes=1, max_steps=10)
+    with pytest.warns(
+        UserWarning, match=rf"trained on {TASK} v{old[TASK]}; this code's {TASK} is v{current[TASK]}"
+    ):
+        evaluate(_cfg(tmp_path / "old", tmp_path, **cfg), progress=False)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("error", message=".*trained on")
+        evaluate(_cfg(tmp_path / "current", tmp_path, **cfg), progress=False)
+
+
 def test_noise_scale_is_recorded_and_keys_its_own_cache(checkpoint, tmp_path):
     base = evaluate(_cfg(checkpoint, tmp_path, episodes=1), progress=False)
     det = evaluate(_cfg(checkpoint, tmp_path, episodes=1, noise_scale=0.0), progress=False)

@@ -248,7 +248,14 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
         horizon=model.cfg.horizon, future_stride=cfg.future_stride, semantic_counts=tuple(cfg.semantic_counts)
     )
     enc = model.encoder.state_encoder  # the statistics the model normalises with (std floored)
-    extra = {"tasks": train_ds.tasks, "data": [str(p) for p in folders]}
+    from cogwam_rl.envs import task_versions
+
+    # the data's task versions (check_demo_versions refused older ones); evaluate warns on a changed task
+    extra = {
+        "tasks": train_ds.tasks,
+        "task_versions": task_versions(train_ds.tasks),
+        "data": [str(p) for p in folders],
+    }
     extra["state_stats"] = {"mean": enc.state_mean.tolist(), "std": enc.state_std.tolist()}
     n_params = model.num_parameters()
     print(

@@ -14,7 +14,7 @@ from tqdm import tqdm
 
 from cogwam_rl.checkpoint import META, resolve
 from cogwam_rl.device import resolve_device
-from cogwam_rl.envs import list_tasks, task_variants
+from cogwam_rl.envs import list_tasks, stale_task_versions, task_variants
 from cogwam_rl.envs.bench import machine_info
 from cogwam_rl.gates import parse_gate
 from cogwam_rl.policy import load_policy
@@ -302,6 +302,12 @@ def evaluate(cfg: EvalConfig, progress: bool = True) -> dict:
     meta = json.loads((folder / META).read_text())
     tasks = list(cfg.tasks) or list(meta.get("extra", {}).get("tasks") or []) or list_tasks()
     check_tasks(tasks, list(cfg.variants))
+    recorded = meta.get("extra", {}).get("task_versions")  # absent in checkpoints made before fill_box v3
+    for task, (old, new) in (stale_task_versions(recorded, tasks) if recorded else {}).items():
+        warnings.warn(
+            f"{folder} was trained on {task} v{old}; this code's {task} is v{new} (see its task docstring)",
+            stacklevel=2,
+        )
     policy = load_policy(folder, gate=cfg.gate, device=cfg.device, noise_scale=cfg.noise_scale)
     if cfg.replan_interval:
         spec = policy.policy_spec
