@@ -3,8 +3,10 @@ items in the box or an item off the table), or the 700-step limit, split by how 
 
     python results/suite_tiny_v3_no_state/fill_box_outcomes.py OUT.md NAME=EVAL_DIR [NAME=EVAL_DIR ...]
 
-Reads each evaluation's ``episodes.csv`` (``cogwam-rl evaluate`` output). An episode's stage count is
-``len(stage_texts)``: N item stages and the rest stage; the stages done are ``ssr`` x that count.
+Reads each evaluation's ``episodes.csv`` (``cogwam-rl evaluate`` output). The stages an episode
+completed are its ``boundaries`` (the control steps at which stages completed; the last stage of a
+success ends the episode and is not listed); its checklist holds ``done / ssr`` stages: N item stages and
+the rest stage. "No item in" = not even the first stage completed.
 """
 
 from __future__ import annotations
@@ -21,21 +23,30 @@ def outcomes(eval_dir: Path) -> dict[str, int]:
         rows = [r for r in csv.DictReader(f) if r["task"] == "fill_box"]
     if not rows:
         raise SystemExit(f"{eval_dir}: no fill_box episodes in episodes.csv")
-    out = {"episodes": 0, "success": 0, "early end": 0, "limit, all items in": 0, "limit, items missing": 0}
+    keys = (
+        "episodes",
+        "success",
+        "early end",
+        "limit, all items in",
+        "limit, items missing",
+        "limit, no item in",
+    )
+    out = dict.fromkeys(keys, 0)
     for r in rows:
         if r["unstable"] == "True":
             continue
         out["episodes"] += 1
-        n_stages = len(r["stage_texts"].split(" | "))
-        done = round(float(r["ssr"]) * n_stages)
+        done = len(r["boundaries"].split())
+        n_stages = round(done / float(r["ssr"])) if done else 0
         if r["success"] == "True":
             out["success"] += 1
         elif int(r["length"]) < LIMIT:
             out["early end"] += 1
-        elif done == n_stages - 1:
+        elif done and done == n_stages - 1:
             out["limit, all items in"] += 1
         else:
             out["limit, items missing"] += 1
+            out["limit, no item in"] += done == 0
     return out
 
 
