@@ -29,3 +29,10 @@ cogwam-rl compare evals=[$V2/eval_noise0/event,$R/event] names=[v2_event,v3_even
 python $N/fill_box_outcomes.py $S/fill_box_outcomes_noise0.md no_state=$N/eval_noise0/sync event=$R/event \
   oracle_state=$R/oracle_state sync=$R/sync
 mkdir -p $S/checkpoint && cp $C/checkpoint/* $S/checkpoint/ && cp $C/{config.yaml,summary.json} $S/ && cp $C/plots/training.png $S/
+# Do the models leave the rest pose at the start, and go back to it before the first item is in?
+# (1 thread per probe, the two side by side: about 4.5 min)
+P=$S/fill_box_start_probe.py
+python $P /tmp/probe_a.md 50 $S/checkpoint:oracle_state &
+python $P /tmp/probe_b.md 50 $N/checkpoint:sync &
+wait
+{ cat /tmp/probe_a.md; tail -1 /tmp/probe_b.md; } > $S/fill_box_start_noise0.md

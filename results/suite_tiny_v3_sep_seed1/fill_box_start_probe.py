@@ -1,11 +1,14 @@
-"""Does the policy leave the rest pose at the start of a ``fill_box`` (task v3) episode?
+"""Does the policy leave the rest pose at the start of a ``fill_box`` (task v3) episode, and does it go back
+to rest before the first item is in?
 
 In task v3 the start of an episode (both hands at rest, every item on the table) looks like its end (both
 hands resting, N items hidden in the box, spares on the table), and the demonstrations show both: the
 first stage leaves the rest pose, the last one holds it. This probe rolls checkpoints out on the first
-N_SEEDS ``fill_box`` evaluation seeds (``noise_scale=0``, one env, one thread) and records, per episode,
-the first control step at which a hand is farther than ``HOME_TOL`` from its rest pose (None: never),
-and whether the episode put an item into the box. Usage:
+N_SEEDS ``fill_box`` evaluation seeds (``noise_scale=0``, one env, one thread) and records, per episode
+and at the end of every replanning step (a chunk of 10 control steps), whether both hands are within
+``HOME_TOL`` of their rest poses: the first replanning step at which one is not (None: never), whether
+both come back to rest while no item is in the box yet (the last stage's behaviour at the first stage's
+time), and whether the episode put an item into the box. Usage:
 
     python fill_box_start_probe.py OUT.md N_SEEDS CHECKPOINT:GATE ...
 """
@@ -32,7 +35,7 @@ def episode(policy, seed: int) -> dict:
     env.set_seed(seed)
     td = env.reset()
     sim = env.base_env.gym_env.unwrapped
-    left, t = None, 0
+    left, back, t = None, False, 0
     try:
         while True:
             with torch.no_grad():
@@ -41,10 +44,12 @@ def episode(policy, seed: int) -> dict:
             far = max(float(np.linalg.norm(sim.arms[a].ee_pos(sim.data) - HOME[a])) for a in ARMS)
             if left is None and far > HOME_TOL:
                 left = t
+            back |= left is not None and far < HOME_TOL and sim.tracker.index == 0
             if bool(td.get(("next", "done"))):
                 break
             td = step_mdp(td)
-        return {"seed": seed, "left": left, "item_in": sim.tracker.index > 0, "success": sim.tracker.success}
+        item_in = sim.tracker.index > 0
+        return {"seed": seed, "left": left, "back": back, "item_in": item_in, "success": sim.tracker.success}
     finally:
         env.close()
 
@@ -57,21 +62,23 @@ def main(out: str, n: int, specs: list[str]) -> None:
         "`noise_scale=0`)",
         "",
         f"Left rest: episodes in which a hand gets farther than {100 * HOME_TOL:.0f} cm from its rest "
-        "pose, and the median control step at which it first does. Item in: the first stage completed.",
+        "pose, and the median replanning step (10 control steps each) at which it first does. Back at rest: "
+        "both hands within it again while no item is in. Item in: the first stage completed.",
         "",
-        "| checkpoint:gate | episodes | SR | left rest | median step of leaving | item in | "
-        "stayed at rest, no item in |",
-        "|---|---|---|---|---|---|---|",
+        "| checkpoint:gate | episodes | SR | left rest | median step of leaving | back at rest, no item in | "
+        "item in | back at rest, never an item in |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for spec in specs:
         checkpoint, gate = spec.rsplit(":", 1)
         policy = load_policy(checkpoint, gate=gate, noise_scale=0.0)
         eps = [episode(policy, s) for s in seeds]
         steps = [e["left"] for e in eps if e["left"] is not None]
-        stayed = sum(e["left"] is None and not e["item_in"] for e in eps)
+        back = sum(e["back"] for e in eps)
+        never = sum(e["back"] and not e["item_in"] for e in eps)
         lines.append(
             f"| {spec} | {len(eps)} | {100 * np.mean([e['success'] for e in eps]):.0f} | {len(steps)} | "
-            f"{np.median(steps) if steps else 'n/a'} | {sum(e['item_in'] for e in eps)} | {stayed} |"
+            f"{np.median(steps) if steps else 'n/a'} | {back} | {sum(e['item_in'] for e in eps)} | {never} |"
         )
         print(lines[-1], flush=True)
     Path(out).write_text("\n".join(lines) + "\n")
