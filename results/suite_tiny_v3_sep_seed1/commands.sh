@@ -36,3 +36,10 @@ python $P /tmp/probe_a.md 50 $S/checkpoint:oracle_state &
 python $P /tmp/probe_b.md 50 $N/checkpoint:sync &
 wait
 { cat /tmp/probe_a.md; tail -1 /tmp/probe_b.md; } > $S/fill_box_start_noise0.md
+# Seeds 50-99: event and the no-state model (the fill_box and sequence_press differences on other seeds)
+T=$S/eval_noise0_seed50; E50="episodes=50 seed=50 workers=10 threads=1 cache=runs/eval_cache noise_scale=0"
+cogwam-rl --no-progress evaluate checkpoint=$S/checkpoint gate=event $E50 out=$T/event &
+cogwam-rl --no-progress evaluate checkpoint=$N/checkpoint gate=sync $E50 out=$T/no_state &
+wait
+cogwam-rl compare evals=[$T/no_state,$T/event] names=[no_state,event] baseline=no_state out=$S/vs_no_state_seed50_noise0.md
+python $N/fill_box_outcomes.py $S/fill_box_outcomes_seed50_noise0.md no_state=$T/no_state event=$T/event
