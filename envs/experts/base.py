@@ -162,9 +162,10 @@ class Expert:
     def at(self, arm: str, target, tol: float = 0.01) -> bool:
         return bool(np.linalg.norm(self.ee(arm) - np.asarray(target, float)) < tol)
 
-    def home(self, arm: str, grip: float = GRIP_OPEN, speed: float = 1.0) -> np.ndarray:
-        """Head for the arm's rest pose (:meth:`rest_pose`), across at its height."""
-        rest = self.rest_pose(arm)
+    def home(self, arm: str, grip: float = GRIP_OPEN, speed: float = 1.0, exact: bool = False) -> np.ndarray:
+        """Head for the arm's rest pose (:meth:`rest_pose`; ``exact``: ``HOME`` itself, no rest offset),
+        across at its height."""
+        rest = np.asarray(HOME[arm], float) if exact else self.rest_pose(arm)
         return self.transit(arm, rest, grip=grip, safe_z=float(rest[2]), speed=speed)
 
 

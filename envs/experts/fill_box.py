@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..layout import ARMS, HOME
+from ..layout import ARMS
 from ..tasks.fill_box import BOX_INNER, BOX_OUTER, ITEM_HALF, WALL_TOP, rect_distance, side_arm
 from .base import GRIP_CLOSED, GRIP_OPEN, Expert
 
@@ -113,7 +113,7 @@ class FillBoxExpert(Expert):
         if env.tracker.success or task.failed:
             return {arm: self._idle(arm) for arm in ARMS}
         if remaining <= 0:
-            return {arm: self._go_home(arm) for arm in ARMS}
+            return {arm: self._idle(arm, exact=True) for arm in ARMS}  # the last stage: rest at HOME
         planned = task.arm_plan[min(env.tracker.index, len(task.arm_plan) - 1)]
         held = {arm: self._holding(arm) for arm in ARMS}
         holders = [arm for arm in (planned, other_arm(planned)) if held[arm]]
@@ -161,21 +161,13 @@ class FillBoxExpert(Expert):
         d_pos, d_yaw, _ = self.env.arms[arm].desired(self.env.data)
         return self.move(arm, (d_pos[0], d_pos[1], CARRY_Z), d_yaw, grip=ESCAPE_GRIP)
 
-    def _idle(self, arm: str) -> np.ndarray:
+    def _idle(self, arm: str, exact: bool = False) -> np.ndarray:
+        """Out of the box, then to the rest pose (``exact``: ``HOME`` itself, as the last stage needs)."""
         self.target[arm] = None
         self.closing[arm] = 0
         if self._in_box(arm):
             return self._escape(arm)
-        return self.home(arm)
-
-    def _go_home(self, arm: str) -> np.ndarray:
-        """The last stage: out of the box, then to ``HOME`` exactly (no rest jitter), and stay."""
-        self.target[arm] = None
-        self.closing[arm] = 0
-        if self._in_box(arm):
-            return self._escape(arm)
-        home = np.asarray(HOME[arm], float)
-        return self.transit(arm, home, grip=GRIP_OPEN, safe_z=float(home[2]))
+        return self.home(arm, exact=exact)
 
     def _wait(self, arm: str) -> np.ndarray:
         """Keep holding an item, lifted, on the arm's own side, until the other arm is done."""

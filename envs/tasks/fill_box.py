@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from ..layout import COLORS, HOME, RGBA
+from ..layout import ARMS, COLORS, HOME, RGBA
 from ..scene import DualArmScene
 from ..stages import Stage
 from .base import Slot, Task
@@ -289,15 +289,19 @@ class FillBox(Task):
         return float(sum(max(d - HOME_TOL, 0.0) for d in self._home_distances()))
 
     def _home_distances(self) -> list[float]:
-        return [
-            float(np.linalg.norm(self.env.arms[a].ee_pos(self.data) - HOME[a])) for a in ("left", "right")
-        ]
+        return [float(np.linalg.norm(self.env.arms[a].ee_pos(self.data) - HOME[a])) for a in ARMS]
 
-    def resting(self) -> bool:
-        """All N items in the box, no finger on an item, and both hands within ``HOME_TOL`` of rest."""
-        if self.n_in_box() != self.n_target or any(self.touched(i) for i in range(self.n_items)):
+    def resting(self, n_in_box: int | None = None) -> bool:
+        """All N items in the box, no finger on an item, and both hands within ``HOME_TOL`` of rest.
+
+        ``n_in_box``: :meth:`n_in_box` when the caller has it. The hand distances are tested first: they
+        are cheap and fail on most control steps, the contact tests are not.
+        """
+        if max(self._home_distances()) >= HOME_TOL:
             return False
-        return max(self._home_distances()) < HOME_TOL
+        if (self.n_in_box() if n_in_box is None else n_in_box) != self.n_target:
+            return False
+        return not any(self.touched(i) for i in range(self.n_items))
 
     def _shaping(self, arm: str) -> float:
         """Distance from the arm's hand to the nearest outside item plus that item's distance to the box."""
@@ -329,11 +333,12 @@ class FillBox(Task):
 
     def after_step(self, t: int) -> None:
         self._update_hidden()
+        n_in_box = self.n_in_box()
         if (self.items_pos()[:, 2] < FALL_Z).any():
             self.fail("an item fell off the table")
-        elif self.n_in_box() > self.n_target:
+        elif n_in_box > self.n_target:
             self.fail("too many items in the box")
-        self.rest_steps = self.rest_steps + 1 if self.resting() else 0
+        self.rest_steps = self.rest_steps + 1 if self.resting(n_in_box) else 0
 
     # -- snapshots ---------------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:
