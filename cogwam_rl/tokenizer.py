@@ -194,6 +194,11 @@ class Tokenizer:
     def __len__(self) -> int:
         return len(self._tokens)
 
+    def unknown_words(self, texts: Iterable[str]) -> list[str]:
+        """The words of ``texts`` that this vocabulary lacks (pre-tokenised, casefolded, sorted): what
+        :meth:`encode` would refuse. Empty when every text encodes."""
+        return _new_words(texts, self._tokens)
+
     def __contains__(self, token: object) -> bool:
         return token in self._ids
 

@@ -27,7 +27,7 @@ from cogwam_rl.semantic_state import make_tensordict_primer
 from cogwam_rl.spec import PolicySpec
 from cogwam_rl.tokenizer import Tokenizer
 
-from . import make, suite_texts
+from . import _task_class, make, suite_texts
 from .base import STATE_BOUND
 from .control import ACTION_DIM
 from .layout import STATE_DIM, state_layout_spec
@@ -39,6 +39,26 @@ from .scene import CAMERAS
 def default_tokenizer() -> Tokenizer:
     """A tokenizer over the whole suite's checklist and instruction vocabulary."""
     return Tokenizer.build(suite_texts())
+
+
+def check_task_vocabulary(tokenizer: Tokenizer, task: str, variant: str = "std") -> None:
+    """Raises ``ValueError`` when ``tokenizer`` cannot encode every instruction and stage text of
+    ``task`` (``variant``), naming the missing words, a text that has them and the task's version.
+
+    The env encodes those texts as episodes reach them (the instruction at reset, the true subtask at each
+    stage), so without this check a checkpoint whose vocabulary predates a task change fails mid-rollout.
+    """
+    cls = _task_class(task)
+    texts = cls.all_texts(variant)
+    missing = tokenizer.unknown_words(texts)
+    if missing:
+        example = next(t for t in texts if tokenizer.unknown_words([t]))
+        raise ValueError(
+            f"the tokenizer cannot encode task {task!r} (v{cls.version}, {variant}): "
+            f"{', '.join(map(repr, missing))} not in its vocabulary (e.g. {example!r}). A checkpoint's "
+            "tokenizer covers the tasks it was trained on as they were then (its extra.task_versions): "
+            "evaluate it on those tasks, or train on demonstrations made with this code"
+        )
 
 
 class CogWAMTorchEnv(EnvBase):
@@ -89,6 +109,7 @@ class CogWAMTorchEnv(EnvBase):
         )
         self.horizon, self.replan_interval = int(horizon), int(replan_interval)
         self.tokenizer = tokenizer or default_tokenizer()
+        check_task_vocabulary(self.tokenizer, task, make_kwargs.get("variant", "std"))
         self._encoded: dict[tuple[str, int], tuple[torch.Tensor, torch.Tensor]] = {}
         self._seed: int | None = None
         self.expert_relabel = bool(expert_relabel)

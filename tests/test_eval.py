@@ -276,6 +276,17 @@ def test_evaluate_warns_when_the_checkpoint_was_trained_on_an_older_task_version
         evaluate(_cfg(tmp_path / "current", tmp_path, **cfg), progress=False)
 
 
+def test_a_task_outside_the_checkpoints_vocabulary_fails_before_any_rollout(tmp_path, monkeypatch):
+    from cogwam_rl.envs import suite_texts
+    from cogwam_rl.tokenizer import Tokenizer
+
+    env = make_torchrl_env(TASK, tokenizer=Tokenizer.build(suite_texts([TASK])))
+    save_policy(make_policy(env, "tiny"), tmp_path / "run" / "checkpoint", extra={"tasks": [TASK]})
+    monkeypatch.setattr(evaluation_module, "evaluate_policy", lambda *a, **k: pytest.fail("rolled out"))
+    with pytest.raises(ValueError, match="cannot encode task 'fill_box'"):
+        evaluate(_cfg(tmp_path / "run", tmp_path, tasks=["fill_box"]), progress=False)
+
+
 def test_noise_scale_is_recorded_and_keys_its_own_cache(checkpoint, tmp_path):
     base = evaluate(_cfg(checkpoint, tmp_path, episodes=1), progress=False)
     det = evaluate(_cfg(checkpoint, tmp_path, episodes=1, noise_scale=0.0), progress=False)

@@ -174,6 +174,13 @@ def test_allow_unk_maps_to_unk(tok):
     assert tok.decode(ids) == "press the <unk> button"
 
 
+def test_unknown_words_are_what_encode_refuses(tok):
+    assert tok.unknown_words(["Press the Purple button.", "press the teal button"]) == ["purple", "teal"]
+    assert tok.unknown_words(CORPUS) == []
+    with pytest.raises(TypeError, match="not one string"):
+        tok.unknown_words("press the purple button")
+
+
 # -- encode_padded -----------------------------------------------------------------------------------
 def test_encode_padded(tok):
     ids, n = tok.encode_padded("all stages done", 8, add_eos=True)

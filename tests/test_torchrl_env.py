@@ -159,6 +159,18 @@ def test_tokenizer_round_trips_every_suite_text():
             assert max(len(tok.encode(t)) for t in info["stage_texts"]) <= keys.SUBTASK_LEN
 
 
+def test_a_tokenizer_without_a_task_text_is_refused_at_construction():
+    from cogwam_rl.envs.tasks.fill_box import REST_TEXT
+    from cogwam_rl.tokenizer import Tokenizer
+
+    # the vocabulary of a checkpoint trained before fill_box v3 added its last stage
+    old = Tokenizer.build([t for t in E.suite_texts() if t != REST_TEXT])
+    missing = r"task 'fill_box' \(v\d+, std\): 'back'.*'both arms: go back to rest'"
+    with pytest.raises(ValueError, match=missing):
+        make_torchrl_env("fill_box", tokenizer=old)
+    make_torchrl_env("drawer", tokenizer=old).close()  # the other tasks still encode
+
+
 def test_true_labels_follow_the_stage_checklist():
     env = make_torchrl_env("handover")
     td = env.reset()

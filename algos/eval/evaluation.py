@@ -16,6 +16,7 @@ from cogwam_rl.checkpoint import META, resolve
 from cogwam_rl.device import resolve_device
 from cogwam_rl.envs import list_tasks, stale_task_versions, task_variants
 from cogwam_rl.envs.bench import machine_info
+from cogwam_rl.envs.torchrl_env import check_task_vocabulary
 from cogwam_rl.gates import parse_gate
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import SEED_RANGES, seed_for
@@ -309,6 +310,9 @@ def evaluate(cfg: EvalConfig, progress: bool = True) -> dict:
             stacklevel=2,
         )
     policy = load_policy(folder, gate=cfg.gate, device=cfg.device, noise_scale=cfg.noise_scale)
+    for task in tasks:  # before any rollout: a vocabulary that predates a task change fails mid-episode
+        for variant in cfg.variants:
+            check_task_vocabulary(policy.tokenizer, task, variant)
     if cfg.replan_interval:
         spec = policy.policy_spec
         if cfg.replan_interval > spec.horizon:
