@@ -43,3 +43,13 @@ cogwam-rl --no-progress evaluate checkpoint=$N/checkpoint gate=sync $E50 out=$T/
 wait
 cogwam-rl compare evals=[$T/no_state,$T/event] names=[no_state,event] baseline=no_state out=$S/vs_no_state_seed50_noise0.md
 python $N/fill_box_outcomes.py $S/fill_box_outcomes_seed50_noise0.md no_state=$T/no_state event=$T/event
+# What the arms do before the N-th item is in (the start probe's "back at rest" turned out to be hands
+# passing near rest between items): the expert, the true-state model and the no-state model on the same
+# 50 seeds (1 thread per probe, the two side by side: 4.3 min; 2026-12-22)
+P=$S/fill_box_arm_probe.py
+python $P /tmp/arm_a.md 50 expert $S/checkpoint:oracle_state &
+python $P /tmp/arm_b.md 50 $N/checkpoint:sync &
+wait
+{ cat /tmp/arm_a.md; tail -1 /tmp/arm_b.md; } > $S/fill_box_arms_noise0.md
+# The same roles offline, on held-out demonstration frames (33 s, 1 thread)
+python $S/fill_box_offline_arms.py $S/fill_box_offline_arms.md $D 1024 $S/checkpoint $N/checkpoint

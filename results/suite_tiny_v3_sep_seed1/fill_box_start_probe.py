@@ -8,7 +8,11 @@ N_SEEDS ``fill_box`` evaluation seeds (``noise_scale=0``, one env, one thread) a
 and at the end of every replanning step (a chunk of 10 control steps), whether both hands are within
 ``HOME_TOL`` of their rest poses: the first replanning step at which one is not (None: never), whether
 both come back to rest while no item is in the box yet (the last stage's behaviour at the first stage's
-time), and whether the episode put an item into the box. Usage:
+time), and whether the episode put an item into the box.
+
+Read with care: per-step traces later showed that "back at rest" also counts hands that pass within
+``HOME_TOL`` of rest while they move between items; ``fill_box_arm_probe.py`` looks at the arms instead.
+Usage:
 
     python fill_box_start_probe.py OUT.md N_SEEDS CHECKPOINT:GATE ...
 """
