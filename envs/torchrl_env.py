@@ -57,7 +57,7 @@ def check_task_vocabulary(tokenizer: Tokenizer, task: str, variant: str = "std")
             f"the tokenizer cannot encode task {task!r} (v{cls.version}, {variant}): "
             f"{', '.join(map(repr, missing))} not in its vocabulary (e.g. {example!r}). A checkpoint's "
             "tokenizer covers the tasks it was trained on as they were then (its extra.task_versions): "
-            "evaluate it on those tasks, or train on demonstrations made with this code"
+            f"leave {task!r} out of tasks=[...], or train on demonstrations made with this code"
         )
 
 
