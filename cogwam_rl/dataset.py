@@ -304,8 +304,18 @@ class DemoDataset:
         state at the frame (``keys.SEM_*``) and the frame ``"index"`` ``[B]`` (for
         :meth:`previous_state`).
         """
-        spec = spec or BatchSpec()
         idx = torch.randint(len(self.td), (batch_size,), generator=generator)
+        return self.physical_at(idx, spec)
+
+    def physical_at(self, idx: torch.Tensor, spec: BatchSpec | None = None) -> TensorDict:
+        """The keys of :meth:`physical_batch` at the given frames ``idx`` ``[B]`` (e.g. every held-out
+        frame of a task, in order, for an offline measurement)."""
+        spec = spec or BatchSpec()
+        idx = torch.as_tensor(idx, dtype=torch.int64)
+        if idx.ndim != 1 or (len(idx) and (int(idx.min()) < 0 or int(idx.max()) >= len(self.td))):
+            raise ValueError(
+                f"idx must be 1-D frame indices in [0, {len(self.td)}), got shape {tuple(idx.shape)}"
+            )
         out = self._observation(idx)
         steps = idx[:, None] + torch.arange(spec.horizon)[None]
         end = self.ep_end[idx][:, None]

@@ -80,6 +80,21 @@ def test_physical_batch_masks_chunks_at_episode_end(dataset_dir):
     assert (batch[keys.ACTION][pad] == 0).all()
 
 
+def test_physical_at_gives_the_logged_chunk_of_each_frame(dataset_dir):
+    ds = DemoDataset(dataset_dir, "val")
+    idx = torch.tensor([0, 1, len(ds) - 1])
+    batch = ds.physical_at(idx, BatchSpec(horizon=4))
+    assert torch.equal(batch["index"], idx)
+    assert torch.equal(batch[keys.ACTION][0], ds.td["action"][0:4])  # frames 0-3 of the first episode
+    assert torch.equal(batch[keys.ACTION][1, :3], ds.td["action"][1:4])
+    # the last frame of the split ends its episode: one real step, the rest padded with zeros
+    assert batch["action_is_pad"][2].tolist() == [False, True, True, True]
+    assert (batch[keys.ACTION][2, 1:] == 0).all()
+    for bad in (torch.tensor([len(ds)]), torch.tensor([-1]), torch.zeros(2, 2, dtype=torch.int64)):
+        with pytest.raises(ValueError, match="idx must be 1-D frame indices"):
+            ds.physical_at(bad)
+
+
 def test_update_share_guard(dataset_dir):
     with pytest.raises(ValueError, match=r"UPDATE share of valid decision points is 0\.\d+"):
         DemoDataset(dataset_dir, update_share_band=(0.0, 0.01))
