@@ -11,7 +11,7 @@ cogwam-rl --no-progress pretrain experiment=suite_tiny name=suite_tiny_v3_sep_se
   demo_episodes=300 data=[$D] model.relative_slots=true model.separate_semantic=true seed=0   # 2891.0 s
 C=runs/suite_tiny_v3_sep_seed0; S=results/suite_tiny_v3_sep_seed0; R=$S/eval_noise0
 N=results/suite_tiny_v3_no_state; P=results/suite_tiny_v3_sep_seed1; V2=results/suite_tiny_d300_rest02_sep
-E="episodes=50 workers=10 threads=1 cache=runs/eval_cache noise_scale=0"     # 4.6-4.9 min per gate, two side by side
+E="episodes=50 workers=10 threads=1 cache=runs/eval_cache noise_scale=0"     # 3.8-5.0 min per gate, two side by side
 cogwam-rl --no-progress evaluate checkpoint=$C gate=event $E out=$R/event &
 cogwam-rl --no-progress evaluate checkpoint=$C gate=oracle_state $E out=$R/oracle_state &
 wait
