@@ -4,7 +4,7 @@ defaults:
   - algo: ppo_gate
   - _self_
 name: ${algo.name}      # out defaults to runs/<name>
-checkpoint: ""          # required: the pretrained run or checkpoint folder (e.g. results/suite_tiny_v3_sep_seed1)
+checkpoint: ""          # required: the pretrained run or checkpoint folder (e.g. results/suite_tiny_v3_sep_seed0)
 tasks: [sequence_press, handover, stack, fill_box, drawer]
 variant: std
 max_steps: 0            # control-step limit of an episode (0 = the task's)

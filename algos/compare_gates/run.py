@@ -42,7 +42,7 @@ class CompareGatesConfig:
     out: output folder.
     """
 
-    checkpoints: list[str] = field(default_factory=lambda: ["results/suite_tiny_v3_sep_seed1"])
+    checkpoints: list[str] = field(default_factory=lambda: ["results/suite_tiny_v3_sep_seed0"])
     gates: list[str] = field(default_factory=lambda: ["sync", "async:3", "event", "oracle", "oracle_state"])
     baseline: str = ""
     tasks: list[str] = field(default_factory=lambda: list(SUITE))
