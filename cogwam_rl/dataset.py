@@ -305,17 +305,20 @@ class DemoDataset:
         :meth:`previous_state`).
         """
         idx = torch.randint(len(self.td), (batch_size,), generator=generator)
-        return self.physical_at(idx, spec)
+        return self._physical(idx, spec or BatchSpec())
 
     def physical_at(self, idx: torch.Tensor, spec: BatchSpec | None = None) -> TensorDict:
         """The keys of :meth:`physical_batch` at the given frames ``idx`` ``[B]`` (e.g. every held-out
         frame of a task, in order, for an offline measurement)."""
-        spec = spec or BatchSpec()
         idx = torch.as_tensor(idx, dtype=torch.int64)
         if idx.ndim != 1 or (len(idx) and (int(idx.min()) < 0 or int(idx.max()) >= len(self.td))):
             raise ValueError(
                 f"idx must be 1-D frame indices in [0, {len(self.td)}), got shape {tuple(idx.shape)}"
             )
+        return self._physical(idx, spec or BatchSpec())
+
+    def _physical(self, idx: torch.Tensor, spec: BatchSpec) -> TensorDict:
+        # the training hot path: indices drawn in range by physical_batch, checked by physical_at
         out = self._observation(idx)
         steps = idx[:, None] + torch.arange(spec.horizon)[None]
         end = self.ep_end[idx][:, None]
