@@ -507,6 +507,33 @@ def test_compare_command_tables_paired_differences(tmp_path):
         compare_evaluations(CompareConfig(evals=[a, str(tmp_path / "missing")]))
 
 
+def test_compare_per_task_table_gives_each_task_its_value_and_paired_difference(tmp_path):
+    from cogwam_rl.algos.eval import summarize
+    from cogwam_rl.algos.eval.compare_runs import CompareConfig, compare_evaluations
+    from cogwam_rl.atomic import write_json_atomic
+
+    def save(name, drawer, stack):
+        records = [_record(seed=i, task="drawer", success=s) for i, s in enumerate(drawer)]
+        records += [_record(seed=i, task="stack", success=s) for i, s in enumerate(stack)]
+        write_json_atomic(
+            tmp_path / name / "metrics.json", {"episodes": records, "metrics": summarize(records)}
+        )
+        return str(tmp_path / name)
+
+    base = save("no_state", [True, False, False, False], [True, True, True, True])
+    event = save("event", [True, True, True, False], [True, True, True, True])
+    table, diffs = compare_evaluations(CompareConfig(evals=[base, event], n_boot=200))
+    rows = {line.split(" | ")[0].strip("| "): line for line in table.splitlines() if line.startswith("| ")}
+    assert "| run | drawer/std | stack/std |" in table
+    assert rows["no_state"] == "| no_state | 25.0 | 100.0 |"
+    assert rows["event"].startswith("| event | 75.0 (+50.0 [") and rows["event"].endswith(
+        "| 100.0 (+0.0 [+0.0, +0.0]) |"
+    )
+    assert diffs["event"]["groups"]["drawer/std"]["mean"] == pytest.approx(50.0)
+    plain, _ = compare_evaluations(CompareConfig(evals=[base, event], n_boot=200, per_task=False))
+    assert "drawer/std" not in plain
+
+
 def test_compare_solved_by_all_keeps_the_episodes_every_run_solved(tmp_path):
     from cogwam_rl.algos.eval import summarize
     from cogwam_rl.algos.eval.compare_runs import CompareConfig, compare_evaluations

@@ -10,7 +10,7 @@ from pathlib import Path
 from cogwam_rl.atomic import write_json_atomic, write_text_atomic
 
 from .metrics import compare, episode_key, summarize
-from .report import compare_table
+from .report import compare_table, per_task_table
 
 
 @dataclass
@@ -23,6 +23,8 @@ class CompareConfig:
     solved_by_all: compare on the (task, variant, seed) episodes that every evaluation solved (stable and
         successful) only; each table row is then summarised over that subset. It separates what a gate
         costs where the acting works from what failed rollouts add (README: regenerations).
+    per_task: append a second table, per task and variant: each run's metric there and, off the
+        baseline, its paired difference with the interval.
     n_boot / seed / ci: the bootstrap.
     out: markdown file to write ('' = print only); a ``.json`` with the differences is written beside it.
     """
@@ -32,6 +34,7 @@ class CompareConfig:
     baseline: str = ""
     metric: str = "success"
     solved_by_all: bool = False
+    per_task: bool = True
     n_boot: int = 10000
     seed: int = 0
     ci: float = 0.95
@@ -68,6 +71,8 @@ def compare_evaluations(cfg: CompareConfig) -> tuple[str, dict]:
     kw = dict(metric=cfg.metric, n_boot=cfg.n_boot, seed=cfg.seed, ci=cfg.ci)
     table = compare_table(results, baseline, **kw) + note
     diffs = {n: compare(r, results[baseline], **kw) for n, r in results.items() if n != baseline}
+    if cfg.per_task:
+        table += "\n\n" + per_task_table(results, baseline, diffs, ci=cfg.ci)
     if cfg.out:
         write_text_atomic(cfg.out, table + "\n")
         write_json_atomic(Path(cfg.out).with_suffix(".json"), {"baseline": baseline, "differences": diffs})

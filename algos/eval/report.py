@@ -8,7 +8,7 @@ from pathlib import Path
 
 from cogwam_rl.atomic import write_json_atomic, write_text_atomic
 
-from .metrics import paired_difference
+from .metrics import group_key, metric_value, paired_difference
 
 COLUMNS = (
     "| {first} | SR | SSR | Score | regen / ep | tokens / step | latency ms | delay steps (ms) | sem. acc. |"
@@ -119,6 +119,50 @@ def compare_table(
             diff = f"{d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}] (n={d['n']})"
         cells = _cells(m).split(" | ")
         lines.append(f"| {name} | {cells[0]} | {diff} | {' | '.join(cells[1:])} |")
+    return "\n".join(lines)
+
+
+def per_task_table(
+    named_results: dict[str, dict], baseline: str, diffs: dict[str, dict], *, ci: float
+) -> str:
+    """The per-task companion of :func:`compare_table`: one row per evaluation, one column per
+    ``task/variant`` group, each cell the group's mean ``metric`` over its stable episodes and, off the
+    baseline, the paired difference to it with its interval.
+
+    Args:
+        named_results: ``{name: evaluation result}`` (each holding ``episodes``).
+        baseline: the name the differences are to.
+        diffs: ``{name: metrics.compare(result, baseline_result)}`` for every name but the baseline (its
+            ``"groups"`` give the cells' differences and its ``"metric"`` the metric).
+        ci: the interval's level, for the caption.
+    """
+    if baseline not in named_results:
+        raise ValueError(f"baseline {baseline!r} is not among the results: {', '.join(named_results)}")
+    missing = [n for n in named_results if n != baseline and n not in diffs]
+    if missing:
+        raise ValueError(f"per_task_table: no differences for {', '.join(missing)}")
+    metric = next(iter(diffs.values()))["metric"] if diffs else "success"
+    groups = sorted({group_key(r) for r in named_results[baseline]["episodes"]})
+    short = {"success": "SR", "ssr": "SSR", "score": "Score"}.get(metric, metric)
+    lines = [
+        f"Per task: {short}, and off the baseline its paired difference to {baseline} [{ci:.0%} CI].",
+        "",
+        "| run | " + " | ".join(groups) + " |",
+        "|---|" + "---|" * len(groups),
+    ]
+    for name, result in named_results.items():
+        cells = []
+        for g in groups:
+            values = [
+                metric_value(r, metric) for r in result["episodes"] if group_key(r) == g and not r["unstable"]
+            ]
+            cell = f"{sum(values) / len(values):.1f}" if values else "n/a"
+            if name != baseline:
+                d = diffs[name]["groups"][g]
+                if d["n"]:
+                    cell += f" ({d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}])"
+            cells.append(cell)
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
