@@ -19,9 +19,9 @@ results/suite_tiny_v3_sep_seed0/eval_noise0/event,results/suite_tiny_v3_sep_seed
 results/suite_tiny_v3_sep_seed2/eval_noise0/event] \
   names=[action_mot,world_action_no_state,cogwam_shared_seed0,cogwam_separate_seed0,cogwam_separate_seed1,cogwam_separate_seed2] \
   baseline=action_mot out=$A/decomposition_noise0.md
-# the same evaluations per task (SR / SSR)
-python $A/per_task.py $A/decomposition_tasks_noise0.md action_mot=$A/eval_noise0/sync world_action_no_state=$N/eval_noise0/sync \
-  cogwam_shared_seed0=results/suite_tiny_v3_shared_seed0/eval_noise0/event \
-  cogwam_separate_seed0=results/suite_tiny_v3_sep_seed0/eval_noise0/event \
-  cogwam_separate_seed1=results/suite_tiny_v3_sep_seed1/eval_noise0/event \
-  cogwam_separate_seed2=results/suite_tiny_v3_sep_seed2/eval_noise0/event
+# the same with the SSR (each compare also writes the per-task table)
+cogwam-rl compare evals=[$A/eval_noise0/sync,$N/eval_noise0/sync,results/suite_tiny_v3_shared_seed0/eval_noise0/event,\
+results/suite_tiny_v3_sep_seed0/eval_noise0/event,results/suite_tiny_v3_sep_seed1/eval_noise0/event,\
+results/suite_tiny_v3_sep_seed2/eval_noise0/event] \
+  names=[action_mot,world_action_no_state,cogwam_shared_seed0,cogwam_separate_seed0,cogwam_separate_seed1,cogwam_separate_seed2] \
+  baseline=action_mot metric=ssr out=$A/decomposition_ssr_noise0.md
