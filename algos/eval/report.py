@@ -15,6 +15,11 @@ COLUMNS = (
 )
 
 
+def _metric_label(metric: str) -> str:
+    """The table label of a compared metric (``success`` -> SR; an episode field keeps its name)."""
+    return {"success": "SR", "ssr": "SSR", "score": "Score"}.get(metric, metric)
+
+
 def _f(value, fmt: str = ".1f") -> str:
     return "n/a" if value is None else format(value, fmt)
 
@@ -106,7 +111,7 @@ def compare_table(
     """
     if baseline not in named_results:
         raise ValueError(f"baseline {baseline!r} is not among the results: {', '.join(named_results)}")
-    short = {"success": "SR", "ssr": "SSR", "score": "Score"}.get(metric, metric)
+    short = _metric_label(metric)
     head = COLUMNS.format(first="run").replace("| SR |", f"| SR | {short} - {baseline} [{ci:.0%} CI] |")
     lines = [head, "|---|---|---|---|---|---|---|---|---|---|"]
     base = named_results[baseline]
@@ -143,7 +148,7 @@ def per_task_table(
         raise ValueError(f"per_task_table: no differences for {', '.join(missing)}")
     metric = next(iter(diffs.values()))["metric"] if diffs else "success"
     groups = sorted({group_key(r) for r in named_results[baseline]["episodes"]})
-    short = {"success": "SR", "ssr": "SSR", "score": "Score"}.get(metric, metric)
+    short = _metric_label(metric)
     lines = [
         f"Per task: {short}, and off the baseline its paired difference to {baseline} [{ci:.0%} CI].",
         "",
