@@ -7,7 +7,7 @@
 set -euo pipefail
 D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_tiny_v3_no_state/commands.sh (246.2 s on this day)
 cogwam-rl --no-progress pretrain experiment=suite_tiny_action_only name=suite_tiny_v3_action_only steps=11000 \
-  threads=2 demo_episodes=300 data=[$D] model.relative_slots=true       # 2665.4 s (44.4 min; 246.2 s for the data on this day, against 138.9 s the day before: a slower machine)
+  threads=2 demo_episodes=300 data=[$D] model.relative_slots=true       # 2665.4 s (44.4 min; 246.2 s for the data in this session, against 138.9 s in the one before: a slower machine)
 C=runs/suite_tiny_v3_action_only; A=results/suite_tiny_v3_action_only; N=results/suite_tiny_v3_no_state
 E="episodes=50 workers=10 threads=1 cache=runs/eval_cache noise_scale=0"
 cogwam-rl --no-progress evaluate checkpoint=$C gate=sync $E out=$A/eval_noise0/sync       # 432.8 s
