@@ -30,3 +30,10 @@ python results/suite_tiny_v3_sep_seed1/fill_box_arm_probe.py /tmp/fb_arm_a.md 50
 python results/suite_tiny_v3_sep_seed1/fill_box_arm_probe.py /tmp/fb_arm_b.md 50 $S/no_state/checkpoint:sync &
 wait
 { cat /tmp/fb_arm_a.md; tail -1 /tmp/fb_arm_b.md; } > $S/fill_box_arms_noise0.md
+# Seeds 50-99 (1 core each, side by side: 368.8 s and 406.4 s)
+T=$S/eval_noise0_seed50; E50="tasks=[fill_box] episodes=50 seed=50 workers=1 threads=1 cache=runs/eval_cache noise_scale=0"
+cogwam-rl --no-progress evaluate checkpoint=$S/sep/checkpoint gate=event $E50 out=$T/event &
+cogwam-rl --no-progress evaluate checkpoint=$S/no_state/checkpoint gate=sync $E50 out=$T/no_state &
+wait
+cogwam-rl compare evals=[$T/no_state,$T/event] names=[no_state,event] baseline=no_state out=$S/vs_no_state_seed50_noise0.md
+python results/suite_tiny_v3_no_state/fill_box_outcomes.py $S/fill_box_outcomes_seed50_noise0.md no_state=$T/no_state event=$T/event
