@@ -7,3 +7,5 @@
 # training (485.0 s, 478.1 s), CogWAM's two side by side afterwards.
 set -euo pipefail
 SEED=2 bash results/fill_box_tiny_v3_seed1/commands.sh
+# the three training seeds pooled (300 episode pairs; the interval covers the evaluation seeds)
+python results/fill_box_tiny_v3_seed2/pooled_training_seeds.py results/fill_box_tiny_v3_seed2/pooled_training_seeds.md

@@ -4,8 +4,9 @@ model, each episode paired with the same training seed's no-state episode on the
     python results/fill_box_tiny_v3_seed2/pooled_training_seeds.py OUT.md
 
 Reads the six pairs of evaluations of results/fill_box_tiny_v3{,_seed1,_seed2} (seeds 0-49 and 50-99).
-The interval is the paired bootstrap of `cogwam_rl.algos.eval.metrics.paired_difference` over the 300 episode pairs
-(training seed taken into the episode key): it covers the evaluation seeds, not a fourth training seed.
+The interval is the paired bootstrap of `cogwam_rl.algos.eval.metrics.paired_difference` over the 300
+episode pairs (training seed taken into the episode key): it covers the evaluation seeds, not a fourth
+training seed.
 """
 
 from __future__ import annotations
@@ -16,12 +17,15 @@ from pathlib import Path
 from cogwam_rl.algos.eval.compare_runs import load_evaluation
 from cogwam_rl.algos.eval.metrics import paired_difference
 
+LIMIT = 700  # FillBox.max_steps in task v3: a failure that ends before it is an early end
+
+BASE = "results/fill_box_tiny_v3"
 RUNS = {  # training seed -> {seed set -> (no-state eval, event eval)}
     0: {
-        "0-49": ("results/fill_box_tiny_v3/eval_noise0/no_state", "results/fill_box_tiny_v3/eval_noise0/event"),
+        "0-49": (f"{BASE}/eval_noise0/no_state", f"{BASE}/eval_noise0/event"),
         "50-99": (
-            "results/fill_box_tiny_v3/eval_noise0_seed50/no_state",
-            "results/fill_box_tiny_v3/eval_noise0_seed50/event",
+            f"{BASE}/eval_noise0_seed50/no_state",
+            f"{BASE}/eval_noise0_seed50/event",
         ),
     },
     **{
@@ -42,9 +46,22 @@ def episodes(path: str, training_seed: int) -> list[dict]:
     return [r | {"variant": f"{r['variant']}/train{training_seed}"} for r in records]
 
 
+def _interval(d: dict) -> str:
+    return f"{d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}]"
+
+
+def _early_ends(records: list[dict]) -> int:
+    return sum(1 for r in records if not r["success"] and int(r["length"]) < LIMIT)
+
+
+def _sr(records: list[dict]) -> float:
+    return 100.0 * sum(bool(r["success"]) for r in records) / len(records)
+
+
 def main(out: Path) -> None:
     lines = [
-        "| training seed | seeds | no-state SR | CogWAM `event` SR | difference [95% CI] | no-state early ends | CogWAM early ends |",
+        "| training seed | seeds | no-state SR | CogWAM `event` SR | difference [95% CI] "
+        "| no-state early ends | CogWAM early ends |",
         "|---|---|---|---|---|---|---|",
     ]
     pooled_a, pooled_b = [], []
@@ -52,20 +69,17 @@ def main(out: Path) -> None:
         for s, (ns, ev) in sets.items():
             a, b = episodes(ev, t), episodes(ns, t)
             d = paired_difference(a, b)
-            sr = [100.0 * sum(bool(r["success"]) for r in x) / len(x) for x in (b, a)]
-            early = [sum(1 for r in x if not r["success"] and int(r["length"]) < 700) for x in (b, a)]
             lines.append(
-                f"| {t} | {s} | {sr[0]:.1f} | {sr[1]:.1f} | {d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}] "
-                f"| {early[0]} | {early[1]} |"
+                f"| {t} | {s} | {_sr(b):.1f} | {_sr(a):.1f} | {_interval(d)} "
+                f"| {_early_ends(b)} | {_early_ends(a)} |"
             )
             pooled_a += a
             pooled_b += b
     d = paired_difference(pooled_a, pooled_b)
-    sr = [100.0 * sum(bool(r["success"]) for r in x) / len(x) for x in (pooled_b, pooled_a)]
-    early = [sum(1 for r in x if not r["success"] and int(r["length"]) < 700) for x in (pooled_b, pooled_a)]
+    a, b = pooled_a, pooled_b
     lines.append(
-        f"| all three | both | {sr[0]:.1f} | {sr[1]:.1f} | **{d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}]** "
-        f"(n={d['n']}) | {early[0]} | {early[1]} |"
+        f"| all three | both | {_sr(b):.1f} | {_sr(a):.1f} | **{_interval(d)}** (n={d['n']}) "
+        f"| {_early_ends(b)} | {_early_ends(a)} |"
     )
     out.write_text("\n".join(lines) + "\n")
     print(out.read_text())
