@@ -9,3 +9,14 @@ set -euo pipefail
 SEED=2 bash results/fill_box_tiny_v3_seed1/commands.sh
 # the three training seeds pooled (300 episode pairs; the interval covers the evaluation seeds)
 python results/fill_box_tiny_v3_seed2/pooled_training_seeds.py results/fill_box_tiny_v3_seed2/pooled_training_seeds.md
+# The true state, added afterwards (1 core each, side by side: 394.1 s and 396.6 s): seed 2 on seeds 0-49,
+# seed 1 on seeds 50-99
+for spec in "2 0" "1 50"; do
+  set -- $spec; S=results/fill_box_tiny_v3_seed$1; R=$S/eval_noise0_seed$2
+  cogwam-rl --no-progress evaluate checkpoint=$S/sep/checkpoint gate=oracle_state tasks=[fill_box] episodes=50 \
+    workers=1 threads=1 cache=runs/eval_cache noise_scale=0 seed=$2 out=$R/oracle_state
+  cogwam-rl compare evals=[$R/no_state,$R/event,$R/oracle_state] names=[no_state,event,oracle_state] \
+    baseline=no_state out=$S/vs_no_state_seed$2_noise0.md
+  python results/suite_tiny_v3_no_state/fill_box_outcomes.py $S/fill_box_outcomes_seed$2_noise0.md \
+    no_state=$R/no_state event=$R/event oracle_state=$R/oracle_state
+done
