@@ -29,6 +29,7 @@ from .bc import PretrainConfig, ValidationConfig, train
 from .bc.config import OptimConfig
 from .bc.train import check_same_config, checkpoint_step, complete_checkpoints, dataset_folders
 from .eval import compare, compare_table, evaluate_policy, write_media
+from .eval.report import format_difference
 
 
 @dataclass
@@ -289,8 +290,9 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
     results = {name: _evaluate(job, cfg, progress) for name, job in jobs.items()}
     seconds["evaluate"] = time.perf_counter() - t2
     # 4. report
-    table = compare_table(results, baseline)
-    diff = compare(results[f"cogwam {event}"], results[baseline])
+    diffs = {n: compare(r, results[baseline]) for n, r in results.items() if n != baseline}
+    table = compare_table(results, baseline, diffs=diffs)
+    diff = diffs[f"cogwam {event}"]
     media = write_media(
         results[f"cogwam {event}"], out, video=cfg.video, timelines=True, max_steps=cfg.max_steps
     )
@@ -317,8 +319,8 @@ def run(cfg: QuickstartConfig, progress: bool = True) -> dict:
         "",
         table,
         "",
-        f"CogWAM `{event}` minus the no-state baseline, SR: {d['mean']:+.1f} points "
-        f"[{d['lo']:+.1f}, {d['hi']:+.1f}] (paired bootstrap 95%, n={d['n']}).",
+        f"CogWAM `{event}` minus the no-state baseline, SR: {format_difference(d)} points "
+        f"(paired bootstrap 95%, n={d['n']}).",
         "",
     ]
     write_text_atomic(out / "compare.md", "\n".join(text))

@@ -69,8 +69,8 @@ def compare_evaluations(cfg: CompareConfig) -> tuple[str, dict]:
         results, kept, total = solved_by_all(results)
         note = f"\n\nOnly the {kept} of {total} episodes that every run solved (`solved_by_all=true`)."
     kw = dict(metric=cfg.metric, n_boot=cfg.n_boot, seed=cfg.seed, ci=cfg.ci)
-    table = compare_table(results, baseline, **kw) + note
     diffs = {n: compare(r, results[baseline], **kw) for n, r in results.items() if n != baseline}
+    table = compare_table(results, baseline, **kw, diffs=diffs) + note
     if cfg.per_task:
         table += "\n\n" + per_task_table(results, baseline, diffs, ci=cfg.ci)
     if cfg.out:

@@ -20,6 +20,12 @@ def _metric_label(metric: str) -> str:
     return {"success": "SR", "ssr": "SSR", "score": "Score"}.get(metric, metric)
 
 
+def format_difference(d: dict) -> str:
+    """A paired difference (:func:`~cogwam_rl.algos.eval.metrics.paired_difference`) as
+    ``+12.0 [-2.0, +26.0]``."""
+    return f"{d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}]"
+
+
 def _f(value, fmt: str = ".1f") -> str:
     return "n/a" if value is None else format(value, fmt)
 
@@ -101,10 +107,14 @@ def compare_table(
     n_boot: int = 10000,
     seed: int = 0,
     ci: float = 0.95,
+    diffs: dict[str, dict] | None = None,
 ) -> str:
     """One markdown table of several evaluations (gates, checkpoints) over the same episodes, with the
     paired difference of ``metric`` (default SR, percent points) to ``baseline`` and its bootstrap
     interval (:func:`~cogwam_rl.algos.eval.metrics.paired_difference`).
+
+    ``diffs`` (``{name: metrics.compare(result, baseline_result)}``, as for :func:`per_task_table`) gives
+    differences already bootstrapped with these settings; without it they are computed here.
 
     Raises:
         ValueError: unknown baseline, or evaluations that do not hold the same episodes.
@@ -120,8 +130,11 @@ def compare_table(
         if name == baseline:
             diff = "baseline"
         else:
-            d = paired_difference(result, base, metric=metric, n_boot=n_boot, seed=seed, ci=ci)
-            diff = f"{d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}] (n={d['n']})"
+            if diffs is not None:
+                d = diffs[name]["overall"]
+            else:
+                d = paired_difference(result, base, metric=metric, n_boot=n_boot, seed=seed, ci=ci)
+            diff = f"{format_difference(d)} (n={d['n']})"
         cells = _cells(m).split(" | ")
         lines.append(f"| {name} | {cells[0]} | {diff} | {' | '.join(cells[1:])} |")
     return "\n".join(lines)
@@ -165,7 +178,7 @@ def per_task_table(
             if name != baseline:
                 d = diffs[name]["groups"][g]
                 if d["n"]:
-                    cell += f" ({d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}])"
+                    cell += f" ({format_difference(d)})"
             cells.append(cell)
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines)

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from cogwam_rl.algos.eval.compare_runs import load_evaluation
 from cogwam_rl.algos.eval.metrics import paired_difference
+from cogwam_rl.algos.eval.report import format_difference
 
 LIMIT = 700  # FillBox.max_steps in task v3: a failure that ends before it is an early end
 
@@ -46,10 +47,6 @@ def episodes(path: str, training_seed: int) -> list[dict]:
     return [r | {"variant": f"{r['variant']}/train{training_seed}"} for r in records]
 
 
-def _interval(d: dict) -> str:
-    return f"{d['mean']:+.1f} [{d['lo']:+.1f}, {d['hi']:+.1f}]"
-
-
 def _early_ends(records: list[dict]) -> int:
     return sum(1 for r in records if not r["success"] and int(r["length"]) < LIMIT)
 
@@ -70,7 +67,7 @@ def main(out: Path) -> None:
             a, b = episodes(ev, t), episodes(ns, t)
             d = paired_difference(a, b)
             lines.append(
-                f"| {t} | {s} | {_sr(b):.1f} | {_sr(a):.1f} | {_interval(d)} "
+                f"| {t} | {s} | {_sr(b):.1f} | {_sr(a):.1f} | {format_difference(d)} "
                 f"| {_early_ends(b)} | {_early_ends(a)} |"
             )
             pooled_a += a
@@ -78,7 +75,7 @@ def main(out: Path) -> None:
     d = paired_difference(pooled_a, pooled_b)
     a, b = pooled_a, pooled_b
     lines.append(
-        f"| all three | both | {_sr(b):.1f} | {_sr(a):.1f} | **{_interval(d)}** (n={d['n']}) "
+        f"| all three | both | {_sr(b):.1f} | {_sr(a):.1f} | **{format_difference(d)}** (n={d['n']}) "
         f"| {_early_ends(b)} | {_early_ends(a)} |"
     )
     out.write_text("\n".join(lines) + "\n")
