@@ -10,7 +10,9 @@
 # On 2026-12-23: demonstrations 207.7 s (2 workers). Seed 1: CogWAM 2724.5 s, no-state 1716.8 s of training,
 # side by side; the no-state model's evaluations one after the other beside the CogWAM training (435.5 s,
 # 430.1 s), CogWAM's two side by side afterwards (590.8 s, 577.6 s); its oracle_state evaluation beside the
-# seed-0 trainings. Seed 0: see the timings in results/fill_box_tiny_v3_d600_seed0/README.md.
+# seed-0 trainings (930.5 s). Seed 0: CogWAM 3309.6 s, no-state 2375.5 s (their first ~15 min beside that
+# evaluation); no-state evaluations beside the CogWAM training (444.0 s, 423.0 s), CogWAM's side by side
+# (470.0 s, 437.5 s), its oracle_state alone (468.2 s).
 set -euo pipefail
 SEED=${SEED:-1}
 D=data/demos-fill_box-std-600-noise0.1-rest0.02-v3
