@@ -18,7 +18,7 @@ from cogwam_rl.algos.eval.metrics import paired_difference
 from cogwam_rl.algos.eval.report import format_difference
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_seed2"))
-from pooled_training_seeds import RUNS, episodes  # noqa: E402  (the 300-demonstration folders)
+from pooled_training_seeds import RUNS, _sr, episodes  # noqa: E402  (the 300-demonstration folders)
 
 D600 = {
     t: {
@@ -53,8 +53,8 @@ def main(out: Path) -> None:
     ]
     for name, a, b in rows:
         d = paired_difference(arms[a], arms[b])
-        sr = [100.0 * sum(bool(r["success"]) for r in arms[k]) / len(arms[k]) for k in (a, b)]
-        lines.append(f"| {name} | {sr[0]:.1f} | {sr[1]:.1f} | {format_difference(d)} (n={d['n']}) |")
+        sr_a, sr_b = _sr(arms[a]), _sr(arms[b])
+        lines.append(f"| {name} | {sr_a:.1f} | {sr_b:.1f} | {format_difference(d)} (n={d['n']}) |")
     out.write_text("\n".join(lines) + "\n")
     print(out.read_text())
 
