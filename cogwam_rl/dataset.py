@@ -189,6 +189,8 @@ class DemoDataset:
         if not keep.any():
             raise ValueError(f"{self.path} has no frames in split {split!r}")
         self.tasks = sorted(set(frame_tasks[keep].tolist()))
+        self.frame_tasks = frame_tasks[keep]
+        self._frame_weight: torch.Tensor | None = None  # set_task_weights; None = uniform over frames
         labels, valid = frame_decision_labels(td, offset)  # on whole episodes, before selecting
         self.td = td[torch.from_numpy(keep)]
         self.labels, self.valid = labels[torch.from_numpy(keep)], valid[torch.from_numpy(keep)]
@@ -224,6 +226,8 @@ class DemoDataset:
         out.meta = {"parts": [d.meta for d in datasets], "stats": first.meta.get("stats")}
         out.tokenizer, out.offset, out.replan_interval = first.tokenizer, first.offset, first.replan_interval
         out.tasks = sorted({t for d in datasets for t in d.tasks})
+        out.frame_tasks = np.concatenate([d.frame_tasks for d in datasets])
+        out._frame_weight = None
         out.td = torch.cat([d.td for d in datasets])
         out.labels = torch.cat([d.labels for d in datasets])
         out.valid = torch.cat([d.valid for d in datasets])
@@ -264,6 +268,58 @@ class DemoDataset:
                 "Fix the data or pass allow_update_share=True to override"
             )
 
+    # -- task weights --------------------------------------------------------------------------------
+    def set_task_weights(self, weights: dict[str, float] | None) -> dict[str, float]:
+        """Draws each frame of task ``t`` with relative weight ``weights[t]`` (1 for a task not named) in
+        both streams: the physical batch and every pool of the semantic batch. ``None`` or ``{}`` restores
+        uniform draws over frames (and the exact random stream of a dataset without weights).
+
+        Returns:
+            each task's expected share of the physical batch, ``{task: share}``.
+
+        Raises:
+            ValueError: a task the dataset does not hold, a negative or non-finite weight, every frame at
+            weight 0, or a semantic pool left with no frame of positive weight.
+        """
+        weights = dict(weights or {})
+        unknown = sorted(set(weights) - set(self.tasks))
+        if unknown:
+            raise ValueError(f"task_weights names {unknown}, not in the data; its tasks: {self.tasks}")
+        bad = {t: w for t, w in weights.items() if not (np.isfinite(w) and w >= 0)}
+        if bad:
+            raise ValueError(f"task_weights must be finite and >= 0, got {bad}")
+        if not weights or all(w == 1 for w in weights.values()):
+            self._frame_weight = None
+        else:
+            per_frame = np.array([float(weights.get(t, 1.0)) for t in self.frame_tasks])
+            if per_frame.sum() <= 0:
+                raise ValueError(f"task_weights {weights} leave no frame to draw")
+            for name, pool in self.pools.items():
+                if len(pool) and per_frame[pool.numpy()].sum() <= 0:
+                    raise ValueError(f"task_weights {weights} leave the {name} pool with no frame to draw")
+            self._frame_weight = torch.from_numpy(per_frame)
+        return self.task_shares()
+
+    def task_shares(self) -> dict[str, float]:
+        """Each task's expected share of the physical batch under the current task weights."""
+        w = np.ones(len(self.td)) if self._frame_weight is None else self._frame_weight.numpy()
+        mass = {t: float(w[self.frame_tasks == t].sum()) for t in self.tasks}
+        total = sum(mass.values())
+        return {t: m / total for t, m in mass.items()}
+
+    def _draw(self, candidates: torch.Tensor | None, count: int, generator) -> torch.Tensor:
+        """``count`` frame indices drawn with replacement from ``candidates`` (None = every frame),
+        uniformly or by the task weights."""
+        n = len(self.td) if candidates is None else len(candidates)
+        if self._frame_weight is None:
+            pick = torch.randint(n, (count,), generator=generator)
+        elif count == 0:
+            return torch.empty(0, dtype=torch.int64)
+        else:
+            w = self._frame_weight if candidates is None else self._frame_weight[candidates]
+            pick = torch.multinomial(w, count, replacement=True, generator=generator)
+        return pick if candidates is None else candidates[pick]
+
     # -- pools -------------------------------------------------------------------------------------
     def _build_pools(self) -> None:
         dps = decision_points(self.td, self.replan_interval)
@@ -296,15 +352,15 @@ class DemoDataset:
     def physical_batch(
         self, batch_size: int, spec: BatchSpec | None = None, generator: torch.Generator | None = None
     ) -> TensorDict:
-        """Frames sampled uniformly, with action-chunk targets masked at episode ends and the future
-        observation ``future_stride`` frames ahead (the world branch's target).
+        """Frames sampled uniformly (or by :meth:`set_task_weights`), with action-chunk targets masked at
+        episode ends and the future observation ``future_stride`` frames ahead (the world branch's target).
 
         Returns keys: the observation keys, ``keys.ACTION`` ``[B, H, 12]``, ``"action_is_pad"`` ``[B, H]``,
         ``("future", "state")`` ``[B, 304]``, ``("future", "valid")`` ``[B]``, the annotated semantic
         state at the frame (``keys.SEM_*``) and the frame ``"index"`` ``[B]`` (for
         :meth:`previous_state`).
         """
-        idx = torch.randint(len(self.td), (batch_size,), generator=generator)
+        idx = self._draw(None, batch_size, generator)
         return self._physical(idx, spec or BatchSpec())
 
     def physical_at(self, idx: torch.Tensor, spec: BatchSpec | None = None) -> TensorDict:
@@ -369,7 +425,7 @@ class DemoDataset:
             pool = self.pools[name]
             if count and len(pool) == 0:
                 raise ValueError(f"{self.path}: the {name} pool is empty")
-            pick = pool[torch.randint(len(pool), (count,), generator=generator)]
+            pick = self._draw(pool, count, generator)
             chosen.append(pick)
             pool_ids.append(torch.full((count,), p))
         out = self.semantic_at(torch.cat(chosen))

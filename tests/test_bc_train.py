@@ -302,6 +302,12 @@ def test_a_run_saved_before_a_model_field_existed_resumes_one_with_it_set_does_n
     saved["model"]["relative_slots"] = True
     with pytest.raises(ValueError, match="model"):
         _check_resumable(saved, cfg, tmp_path)
+    saved["model"]["relative_slots"] = False
+    del saved["task_weights"]  # before task weights: uniform draws, which {} is
+    _check_resumable(saved, cfg, tmp_path)
+    saved["task_weights"] = {"sequence_press": 2.0}
+    with pytest.raises(ValueError, match="task_weights"):
+        _check_resumable(saved, cfg, tmp_path)
 
 
 # -- checkpoints and data ----------------------------------------------------------------------------
@@ -427,6 +433,9 @@ def test_pretrain_config_composes_model_group_presets_and_field_overrides():
 
     cfg = compose("pretrain", ["model=tiny", "model.semantic=false", "steps=7"], PretrainConfig)
     assert cfg.model.name == "tiny" and cfg.model.semantic is False and cfg.steps == 7
+    assert cfg.task_weights == {}
+    weighted = compose("pretrain", ["task_weights={fill_box:2,drawer:0.5}"], PretrainConfig)
+    assert weighted.task_weights == {"fill_box": 2.0, "drawer": 0.5}
     preset = compose("pretrain", ["experiment=suite_small_action_only"], PretrainConfig)
     assert preset.name == "suite_small_action_only" and preset.model.name == "small"
     assert preset.model.semantic is False and preset.model.world is False

@@ -72,6 +72,43 @@ def test_semantic_pools_come_out_one_to_one_to_one(dataset_dir):
     assert text.startswith("Memory Add:") and "Current Subtask:" in text
 
 
+def test_task_weights_draw_frames_by_task_and_without_weights_keep_the_uniform_stream(dataset_dir):
+    ds = DemoDataset(dataset_dir, "train")
+    n_h = int((ds.frame_tasks == "handover").sum())
+    n_s = len(ds) - n_h
+    # no weights: the uniform draw of frames, the same random stream as before task weights existed
+    uniform = ds.physical_batch(8, generator=torch.Generator().manual_seed(5))["index"]
+    assert torch.equal(uniform, torch.randint(len(ds), (8,), generator=torch.Generator().manual_seed(5)))
+    assert ds.task_shares() == pytest.approx({"handover": n_h / len(ds), "sequence_press": n_s / len(ds)})
+    # handover's frames three times as likely: expected share 3 n_h / (3 n_h + n_s), and drawn at it
+    shares = ds.set_task_weights({"handover": 3.0})
+    expected = 3 * n_h / (3 * n_h + n_s)
+    assert shares == pytest.approx({"handover": expected, "sequence_press": 1 - expected})
+    idx = ds.physical_batch(4000, generator=torch.Generator().manual_seed(0))["index"]
+    drawn = float(np.mean(ds.frame_tasks[idx.numpy()] == "handover"))
+    assert abs(drawn - expected) < 0.03, (drawn, expected)
+    # weight 0: none of the task's frames in either stream
+    ds.set_task_weights({"sequence_press": 0.0})
+    gen = torch.Generator().manual_seed(1)
+    assert set(ds.frame_tasks[ds.physical_batch(256, generator=gen)["index"].numpy()]) == {"handover"}
+    sem = ds.semantic_batch(BatchSpec(semantic_counts=(16, 16, 16)), generator=gen)
+    assert sem.batch_size[0] == 48  # every pool still has frames to draw
+    chosen = torch.cat([ds._draw(ds.pools[p], 64, gen) for p in ds.pools])
+    assert set(ds.frame_tasks[chosen.numpy()]) == {"handover"}
+    # {} restores the uniform stream
+    ds.set_task_weights({})
+    again = ds.physical_batch(8, generator=torch.Generator().manual_seed(5))["index"]
+    assert torch.equal(again, uniform)
+    for bad, match in (
+        ({"drawer": 2.0}, "not in the data"),
+        ({"handover": -1.0}, ">= 0"),
+        ({"handover": float("nan")}, ">= 0"),
+        ({"handover": 0.0, "sequence_press": 0.0}, "no frame to draw"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            ds.set_task_weights(bad)
+
+
 def test_physical_batch_masks_chunks_at_episode_end(dataset_dir):
     ds = DemoDataset(dataset_dir, "train")
     batch = ds.physical_batch(64, BatchSpec(horizon=25), generator=torch.Generator().manual_seed(1))

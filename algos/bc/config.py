@@ -48,6 +48,9 @@ class PretrainConfig:
         ``tasks`` x ``variants`` with ``demo_episodes`` each into ``data/demos-<tasks>-<variants>-<n>``
         (resumable, reused when complete).
     tasks: train on these tasks (empty = every task of the data; all tasks when generating).
+    task_weights: relative draw weight of each frame of a task in both batches, ``{task: weight}`` (a task
+        not named: 1; ``{}``: uniform over frames, each task's share its share of the frames), e.g.
+        ``task_weights={fill_box:2}`` draws fill_box's frames twice as often as the others'.
     variants / demo_episodes / demo_noise: what to generate when ``data`` is empty (``demo_noise``: DART
         noise on the executed action, the clean expert action is recorded).
     model: the model group (``model=small``, ``model.semantic=false``, ...).
@@ -78,6 +81,7 @@ class PretrainConfig:
     name: str = "pretrain"
     data: list[str] = field(default_factory=list)
     tasks: list[str] = field(default_factory=list)
+    task_weights: dict[str, float] = field(default_factory=dict)
     variants: list[str] = field(default_factory=lambda: ["std"])
     demo_episodes: int = 100
     demo_noise: float = 0.1
