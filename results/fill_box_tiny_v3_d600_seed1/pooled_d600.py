@@ -47,16 +47,18 @@ def main(out: Path) -> None:
         ("300 demonstrations: CogWAM - no-state", "CogWAM `event`, 300", "no-state, 300"),
         ("600 demonstrations: CogWAM - no-state", "CogWAM `event`, 600", "no-state, 600"),
     ]
-    lines = [
-        "| pooled (training seeds 0, 1; seeds 0-99) | SR | baseline SR | difference [95% CI] |",
-        "|---|---|---|---|",
-    ]
+    out.write_text(table("pooled (training seeds 0, 1; seeds 0-99)", arms, rows))
+    print(out.read_text())
+
+
+def table(title: str, arms: dict[str, list[dict]], rows: list[tuple[str, str, str]]) -> str:
+    """A markdown table, one row per ``(name, arm, baseline arm)``: both SRs and the paired difference."""
+    lines = [f"| {title} | SR | baseline SR | difference [95% CI] |", "|---|---|---|---|"]
     for name, a, b in rows:
         d = paired_difference(arms[a], arms[b])
         sr_a, sr_b = _sr(arms[a]), _sr(arms[b])
         lines.append(f"| {name} | {sr_a:.1f} | {sr_b:.1f} | {format_difference(d)} (n={d['n']}) |")
-    out.write_text("\n".join(lines) + "\n")
-    print(out.read_text())
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":
