@@ -33,6 +33,7 @@ for first in 0 50; do
     no_state=$R/no_state event=$R/event
 done
 python $S/pooled_s6000.py $S/pooled_s6000.md    # the two seed sets pooled (100 episode pairs)
+python $S/passes.py $S/passes.png                # SR against passes per demonstration (with the d600 pair)
 for m in sep no_state; do
   mkdir -p $S/$m/checkpoint && cp runs/fill_box_tiny_v3_s6000_${m}_seed$SEED/checkpoint/* $S/$m/checkpoint/
   cp runs/fill_box_tiny_v3_s6000_${m}_seed$SEED/{config.yaml,summary.json} $S/$m/

@@ -1,0 +1,65 @@
+"""`fill_box` SR against the passes over each demonstration, training seed 1: 600 demonstrations at 4000
+steps (0.5x), 300 at 4000 (1x), 300 at 6000 (1.5x), CogWAM `event` and the no-state model, seeds 0-99.
+
+    python results/fill_box_tiny_v3_s6000_seed1/passes.py OUT.png
+
+Error bars: 95% bootstrap intervals over the 100 episodes of each point (evaluation seeds only).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_seed2"))
+from pooled_training_seeds import _sr, episodes  # noqa: E402
+
+POINTS = {  # passes per demonstration, relative to 300 demonstrations at 4000 steps -> folder
+    0.5: "results/fill_box_tiny_v3_d600_seed1",
+    1.0: "results/fill_box_tiny_v3_seed1",
+    1.5: "results/fill_box_tiny_v3_s6000_seed1",
+}
+
+
+def _interval(records: list[dict], rng: np.random.Generator) -> tuple[float, float]:
+    won = np.array([bool(r["success"]) for r in records], dtype=float)
+    means = won[rng.integers(len(won), size=(4000, len(won)))].mean(1) * 100
+    return float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
+
+
+def main(out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rng = np.random.default_rng(0)
+    fig, ax = plt.subplots(figsize=(5.2, 3.6))
+    for label, name, color in (("CogWAM `event`", "event", "C0"), ("no-state", "no_state", "C1")):
+        xs, ys, lo, hi = [], [], [], []
+        for x, folder in POINTS.items():
+            recs = [r for first in (0, 50) for r in episodes(f"{folder}/eval_noise0_seed{first}/{name}", 1)]
+            a, b = _interval(recs, rng)
+            xs.append(x), ys.append(_sr(recs)), lo.append(a), hi.append(b)
+        err = [np.array(ys) - np.array(lo), np.array(hi) - np.array(ys)]
+        ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, color=color, label=label.replace("`", ""))
+        for x, y in zip(xs, ys, strict=True):
+            ax.annotate(f"{y:.0f}", (x, y), textcoords="offset points", xytext=(6, -4), fontsize=8)
+    ax.set_xticks(list(POINTS), ["600 demos\n4000 steps", "300 demos\n4000 steps", "300 demos\n6000 steps"])
+    ax.set_xlabel("passes over each demonstration (0.5x, 1x, 1.5x)")
+    ax.set_ylabel("fill_box SR (%), seeds 0-99")
+    ax.set_title("fill_box alone, training seed 1", fontsize=10)
+    ax.set_ylim(0, 80)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        raise SystemExit(__doc__)
+    main(Path(sys.argv[1]))
