@@ -310,8 +310,8 @@ class DemoDataset:
     def _draw(self, candidates: torch.Tensor | None, count: int, generator) -> torch.Tensor:
         """``count`` frame indices drawn with replacement from ``candidates`` (None = every frame),
         uniformly or by the task weights."""
-        n = len(self.td) if candidates is None else len(candidates)
         if self._frame_weight is None:
+            n = len(self.td) if candidates is None else len(candidates)
             pick = torch.randint(n, (count,), generator=generator)
         elif count == 0:
             return torch.empty(0, dtype=torch.int64)

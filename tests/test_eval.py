@@ -177,6 +177,19 @@ def test_paired_bootstrap_matches_a_direct_computation():
     assert (d["lo"], d["hi"]) == pytest.approx(tuple(np.quantile(means, [0.05, 0.95])))
 
 
+def test_bootstrap_interval_of_one_arm_matches_a_direct_computation_and_refuses_empty_input():
+    from cogwam_rl.algos.eval.metrics import bootstrap_interval
+
+    won = 100.0 * (np.random.default_rng(2).random(30) < 0.5)
+    means = won[np.random.default_rng(7).integers(0, 30, (3000, 30))].mean(1)
+    assert bootstrap_interval(won, n_boot=3000, seed=7) == pytest.approx(
+        tuple(np.quantile(means, [0.025, 0.975]))
+    )
+    assert bootstrap_interval(np.full(10, 40.0), n_boot=200) == (40.0, 40.0)
+    with pytest.raises(ValueError, match="non-empty 1-D"):
+        bootstrap_interval(np.array([]))
+
+
 def test_pairs_with_an_unstable_side_are_dropped():
     a = [_record(s, success=True, unstable=s == 0) for s in range(4)]
     b = [_record(s, unstable=s == 1) for s in range(4)]

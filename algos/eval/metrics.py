@@ -277,14 +277,27 @@ def paired_difference(
     if not keys:
         return out | {"mean": float("nan"), "lo": float("nan"), "hi": float("nan")}
     d = np.array([metric_value(ea[k], metric) - metric_value(eb[k], metric) for k in keys])
-    n = len(d)
+    lo, hi = bootstrap_interval(d, n_boot=n_boot, seed=seed, ci=ci)
+    return out | {"mean": float(d.mean()), "lo": lo, "hi": hi}
+
+
+def bootstrap_interval(
+    values: np.ndarray, *, n_boot: int = 10000, seed: int = 0, ci: float = 0.95
+) -> tuple[float, float]:
+    """The ``ci`` percentile interval of the mean of ``values`` (1-D, non-empty) over ``n_boot`` resamples
+    with replacement, drawn with ``numpy.random.default_rng(seed).integers(0, n, (n_boot, n))`` in row
+    blocks for large ``n`` (the interval of :func:`paired_difference`; also one arm's SR)."""
+    values = np.asarray(values, dtype=float)
+    if values.ndim != 1 or len(values) == 0:
+        raise ValueError(f"bootstrap_interval needs a non-empty 1-D array, got shape {values.shape}")
+    n = len(values)
     rng = np.random.default_rng(seed)
     block = max(1, 4_000_000 // n)
     means = np.concatenate(
-        [d[rng.integers(0, n, (min(block, n_boot - i), n))].mean(1) for i in range(0, n_boot, block)]
+        [values[rng.integers(0, n, (min(block, n_boot - i), n))].mean(1) for i in range(0, n_boot, block)]
     )
     lo, hi = np.quantile(means, [(1.0 - ci) / 2.0, 1.0 - (1.0 - ci) / 2.0])
-    return out | {"mean": float(d.mean()), "lo": float(lo), "hi": float(hi)}
+    return float(lo), float(hi)
 
 
 def compare(

@@ -3,7 +3,8 @@ steps (0.5x), 300 at 4000 (1x), 300 at 6000 (1.5x), CogWAM `event` and the no-st
 
     python results/fill_box_tiny_v3_s6000_seed1/passes.py OUT.png
 
-Error bars: 95% bootstrap intervals over the 100 episodes of each point (evaluation seeds only).
+Error bars: 95% bootstrap intervals (the project's, 10000 resamples) over the 100 episodes of each point
+(evaluation seeds only).
 """
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+from cogwam_rl.algos.eval.metrics import bootstrap_interval
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_seed2"))
 from pooled_training_seeds import _sr, episodes  # noqa: E402
@@ -23,25 +26,18 @@ POINTS = {  # passes per demonstration, relative to 300 demonstrations at 4000 s
 }
 
 
-def _interval(records: list[dict], rng: np.random.Generator) -> tuple[float, float]:
-    won = np.array([bool(r["success"]) for r in records], dtype=float)
-    means = won[rng.integers(len(won), size=(4000, len(won)))].mean(1) * 100
-    return float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
-
-
 def main(out: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rng = np.random.default_rng(0)
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
     for label, name, color in (("CogWAM `event`", "event", "C0"), ("no-state", "no_state", "C1")):
         xs, ys, lo, hi = [], [], [], []
         for x, folder in POINTS.items():
             recs = [r for first in (0, 50) for r in episodes(f"{folder}/eval_noise0_seed{first}/{name}", 1)]
-            a, b = _interval(recs, rng)
+            a, b = bootstrap_interval(np.array([100.0 * bool(r["success"]) for r in recs]))
             xs.append(x), ys.append(_sr(recs)), lo.append(a), hi.append(b)
         err = [np.array(ys) - np.array(lo), np.array(hi) - np.array(ys)]
         ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, color=color, label=label.replace("`", ""))
