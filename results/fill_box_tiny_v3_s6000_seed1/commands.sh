@@ -8,6 +8,7 @@
 # evaluation, so every difference against the 4000-step pair is paired by evaluation seed.
 # On 2026-12-23 (the machine to itself throughout): CogWAM 3025.8 s (50.4 min), no-state 2112.4 s (35.2 min) of
 # training; the evaluations two side by side, 1 core each (seeds 0-49: 433 s; seeds 50-99: 459 s).
+# Other training seeds: SEED=2 bash results/fill_box_tiny_v3_s6000_seed1/commands.sh (results/..._seed2).
 set -euo pipefail
 SEED=${SEED:-1}
 D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_tiny_v3_no_state/commands.sh
@@ -20,6 +21,7 @@ E="tasks=[fill_box] episodes=50 workers=1 threads=1 cache=runs/eval_cache noise_
 for first in 0 50; do
   R=$S/eval_noise0_seed$first
   O=results/fill_box_tiny_v3_seed$SEED/eval_noise0_seed$first        # the 4000-step pair of the same seed
+  if [ "$SEED" = 0 ]; then O=results/fill_box_tiny_v3/eval_noise0$([ $first = 50 ] && echo _seed50); fi
   cogwam-rl --no-progress evaluate checkpoint=$CN gate=sync $E seed=$first out=$R/no_state &
   cogwam-rl --no-progress evaluate checkpoint=$CS gate=event $E seed=$first out=$R/event &
   wait
@@ -32,8 +34,9 @@ for first in 0 50; do
   python results/suite_tiny_v3_no_state/fill_box_outcomes.py $S/fill_box_outcomes_seed${first}_noise0.md \
     no_state=$R/no_state event=$R/event
 done
-python $S/pooled_s6000.py $S/pooled_s6000.md    # the two seed sets pooled (100 episode pairs)
-python $S/passes.py $S/passes.png                # SR against passes per demonstration (with the d600 pair)
+H=results/fill_box_tiny_v3_s6000_seed1                 # the scripts
+python $H/pooled_s6000.py $S/pooled_s6000.md $SEED     # the two seed sets pooled (100 episode pairs)
+if [ "$SEED" = 1 ]; then python $H/passes.py $S/passes.png; fi   # SR against passes per demonstration (with the d600 pair)
 for m in sep no_state; do
   mkdir -p $S/$m/checkpoint && cp runs/fill_box_tiny_v3_s6000_${m}_seed$SEED/checkpoint/* $S/$m/checkpoint/
   cp runs/fill_box_tiny_v3_s6000_${m}_seed$SEED/{config.yaml,summary.json} $S/$m/

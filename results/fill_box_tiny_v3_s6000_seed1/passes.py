@@ -1,5 +1,6 @@
-"""`fill_box` SR against the passes over each demonstration, training seed 1: 600 demonstrations at 4000
-steps (0.5x), 300 at 4000 (1x), 300 at 6000 (1.5x), CogWAM `event` and the no-state model, seeds 0-99.
+"""`fill_box` SR against the passes over each demonstration: 600 demonstrations at 4000 steps (0.5x), 300
+at 4000 (1x), 300 at 6000 (1.5x), CogWAM `event` and the no-state model, seeds 0-99; training seed 1
+(solid) and, where its runs exist (1x, 1.5x), training seed 2 (dashed).
 
     python results/fill_box_tiny_v3_s6000_seed1/passes.py OUT.png
 
@@ -19,11 +20,15 @@ from cogwam_rl.algos.eval.metrics import bootstrap_interval
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_seed2"))
 from pooled_training_seeds import _sr, episodes  # noqa: E402
 
-POINTS = {  # passes per demonstration, relative to 300 demonstrations at 4000 steps -> folder
-    0.5: "results/fill_box_tiny_v3_d600_seed1",
-    1.0: "results/fill_box_tiny_v3_seed1",
-    1.5: "results/fill_box_tiny_v3_s6000_seed1",
+POINTS = {  # training seed -> {passes per demonstration, relative to 300 demos at 4000 steps -> folder}
+    1: {
+        0.5: "results/fill_box_tiny_v3_d600_seed1",
+        1.0: "results/fill_box_tiny_v3_seed1",
+        1.5: "results/fill_box_tiny_v3_s6000_seed1",
+    },
+    2: {1.0: "results/fill_box_tiny_v3_seed2", 1.5: "results/fill_box_tiny_v3_s6000_seed2"},
 }
+STYLE = {1: ("-", 0.0), 2: ("--", 0.04)}  # line style, x offset so the bars do not overlap
 
 
 def main(out: Path) -> None:
@@ -33,23 +38,30 @@ def main(out: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
-    for label, name, color in (("CogWAM `event`", "event", "C0"), ("no-state", "no_state", "C1")):
-        xs, ys, lo, hi = [], [], [], []
-        for x, folder in POINTS.items():
-            recs = [r for first in (0, 50) for r in episodes(f"{folder}/eval_noise0_seed{first}/{name}", 1)]
-            a, b = bootstrap_interval(np.array([100.0 * bool(r["success"]) for r in recs]))
-            xs.append(x), ys.append(_sr(recs)), lo.append(a), hi.append(b)
-        err = [np.array(ys) - np.array(lo), np.array(hi) - np.array(ys)]
-        ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, color=color, label=label.replace("`", ""))
-        for x, y in zip(xs, ys, strict=True):
-            ax.annotate(f"{y:.0f}", (x, y), textcoords="offset points", xytext=(6, -4), fontsize=8)
-    ax.set_xticks(list(POINTS), ["600 demos\n4000 steps", "300 demos\n4000 steps", "300 demos\n6000 steps"])
+    for t, points in POINTS.items():
+        line, dx = STYLE[t]
+        for label, name, color in (("CogWAM `event`", "event", "C0"), ("no-state", "no_state", "C1")):
+            xs, ys, lo, hi = [], [], [], []
+            for x, folder in points.items():
+                paths = [f"{folder}/eval_noise0_seed{first}/{name}" for first in (0, 50)]
+                recs = [r for path in paths for r in episodes(path, t)]
+                a, b = bootstrap_interval(np.array([100.0 * bool(r["success"]) for r in recs]))
+                xs.append(x + dx), ys.append(_sr(recs)), lo.append(a), hi.append(b)
+            err = [np.array(ys) - np.array(lo), np.array(hi) - np.array(ys)]
+            ax.errorbar(
+                xs, ys, yerr=err, marker="o", capsize=3, color=color, linestyle=line,
+                label=f"{label.replace('`', '')}, training seed {t}",
+            )  # fmt: skip
+            for x, y in zip(xs, ys, strict=True):
+                ax.annotate(f"{y:.0f}", (x, y), textcoords="offset points", xytext=(6, -4), fontsize=8)
+    ticks = ["600 demos\n4000 steps", "300 demos\n4000 steps", "300 demos\n6000 steps"]
+    ax.set_xticks(list(POINTS[1]), ticks)
     ax.set_xlabel("passes over each demonstration (0.5x, 1x, 1.5x)")
     ax.set_ylabel("fill_box SR (%), seeds 0-99")
-    ax.set_title("fill_box alone, training seed 1", fontsize=10)
+    ax.set_title("fill_box alone, training seeds 1 (solid) and 2 (dashed)", fontsize=10)
     ax.set_ylim(0, 80)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="upper left", fontsize=7)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     print(f"wrote {out}")

@@ -1,11 +1,13 @@
-"""1.5x the steps on the same 300 `fill_box` demonstrations, training seed 1, pooled over the two seed
-sets: each 6000-step model against the 4000-step model of the same recipe and seed, and CogWAM `event`
-against the no-state model at each budget.
+"""1.5x the steps on the same 300 `fill_box` demonstrations, pooled over the two seed sets (and over the
+training seeds given): each 6000-step model against the 4000-step model of the same recipe and training
+seed, and CogWAM `event` against the no-state model at each budget.
 
-    python results/fill_box_tiny_v3_s6000_seed1/pooled_s6000.py OUT.md
+    python results/fill_box_tiny_v3_s6000_seed1/pooled_s6000.py OUT.md [TRAINING_SEED ...]   # default: 1
 
-Reads results/fill_box_tiny_v3_s6000_seed1 and results/fill_box_tiny_v3_seed1. Intervals: the paired
-bootstrap over the 100 episode pairs; they cover the evaluation seeds, not another training seed.
+Reads results/fill_box_tiny_v3_s6000_seed<t> and the 4000-step pair of the same training seed
+(results/fill_box_tiny_v3_seed<t>, or results/fill_box_tiny_v3 for seed 0). Intervals: the paired
+bootstrap over the episode pairs (training seed in the episode key); they cover the evaluation seeds,
+not another training seed.
 """
 
 from __future__ import annotations
@@ -16,16 +18,23 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_seed2"))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_d600_seed1"))
 from pooled_d600 import table  # noqa: E402
-from pooled_training_seeds import episodes  # noqa: E402
+from pooled_training_seeds import RUNS, episodes  # noqa: E402  (the 4000-step folders)
 
-FOLDERS = {4000: "results/fill_box_tiny_v3_seed1", 6000: "results/fill_box_tiny_v3_s6000_seed1"}
+SETS = {"0-49": 0, "50-99": 50}
+ARMS = (("CogWAM `event`", "event", 1), ("no-state", "no_state", 0))  # name, folder, index in RUNS
 
 
-def main(out: Path) -> None:
+def _path(steps: int, t: int, s: str, m: str, i: int) -> str:
+    if steps == 4000:
+        return RUNS[t][s][i]
+    return f"results/fill_box_tiny_v3_s6000_seed{t}/eval_noise0_seed{SETS[s]}/{m}"
+
+
+def main(out: Path, seeds: list[int]) -> None:
     arms = {
-        f"{name}, {steps}": [r for first in (0, 50) for r in episodes(f"{f}/eval_noise0_seed{first}/{m}", 1)]
-        for steps, f in FOLDERS.items()
-        for name, m in (("CogWAM `event`", "event"), ("no-state", "no_state"))
+        f"{name}, {steps}": [r for t in seeds for s in SETS for r in episodes(_path(steps, t, s, m, i), t)]
+        for steps in (4000, 6000)
+        for name, m, i in ARMS
     }
     rows = [
         ("CogWAM `event`: 6000 - 4000 steps", "CogWAM `event`, 6000", "CogWAM `event`, 4000"),
@@ -33,11 +42,16 @@ def main(out: Path) -> None:
         ("4000 steps: CogWAM - no-state", "CogWAM `event`, 4000", "no-state, 4000"),
         ("6000 steps: CogWAM - no-state", "CogWAM `event`, 6000", "no-state, 6000"),
     ]
-    out.write_text(table("pooled (training seed 1; seeds 0-99)", arms, rows))
+    which = "training seed" + ("s " if len(seeds) > 1 else " ") + ", ".join(map(str, seeds))
+    out.write_text(table(f"pooled ({which}; seeds 0-99)", arms, rows))
     print(out.read_text())
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    if len(sys.argv) < 2:
         raise SystemExit(__doc__)
-    main(Path(sys.argv[1]))
+    try:
+        training_seeds = [int(a) for a in sys.argv[2:]] or [1]
+    except ValueError:
+        raise SystemExit(f"training seeds must be integers, got {sys.argv[2:]}\n{__doc__}") from None
+    main(Path(sys.argv[1]), training_seeds)
