@@ -54,4 +54,6 @@ if __name__ == "__main__":
         training_seeds = [int(a) for a in sys.argv[2:]] or [1]
     except ValueError:
         raise SystemExit(f"training seeds must be integers, got {sys.argv[2:]}\n{__doc__}") from None
+    if unknown := sorted(set(training_seeds) - set(RUNS)):
+        raise SystemExit(f"no 4000-step runs for training seed(s) {unknown}; known: {sorted(RUNS)}")
     main(Path(sys.argv[1]), training_seeds)
