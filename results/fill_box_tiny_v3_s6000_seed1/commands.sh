@@ -21,7 +21,9 @@ E="tasks=[fill_box] episodes=50 workers=1 threads=1 cache=runs/eval_cache noise_
 for first in 0 50; do
   R=$S/eval_noise0_seed$first
   O=results/fill_box_tiny_v3_seed$SEED/eval_noise0_seed$first        # the 4000-step pair of the same seed
-  if [ "$SEED" = 0 ]; then O=results/fill_box_tiny_v3/eval_noise0$([ $first = 50 ] && echo _seed50); fi
+  if [ "$SEED" = 0 ]; then   # seed 0's 4000-step pair predates the _seed0 suffix
+    O=results/fill_box_tiny_v3/eval_noise0; if [ $first = 50 ]; then O=${O}_seed50; fi
+  fi
   cogwam-rl --no-progress evaluate checkpoint=$CN gate=sync $E seed=$first out=$R/no_state &
   cogwam-rl --no-progress evaluate checkpoint=$CS gate=event $E seed=$first out=$R/event &
   wait

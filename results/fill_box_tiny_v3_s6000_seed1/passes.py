@@ -1,6 +1,6 @@
 """`fill_box` SR against the passes over each demonstration: 600 demonstrations at 4000 steps (0.5x), 300
-at 4000 (1x), 300 at 6000 (1.5x), CogWAM `event` and the no-state model, seeds 0-99; training seed 1
-(solid) and, where its runs exist (1x, 1.5x), training seed 2 (dashed).
+at 4000 (1x), 300 at 6000 (1.5x), CogWAM `event` and the no-state model, seeds 0-99; training seeds 0
+(dotted) and 1 (solid) and, where its runs exist (1x, 1.5x), training seed 2 (dashed).
 
     python results/fill_box_tiny_v3_s6000_seed1/passes.py OUT.png
 
@@ -21,6 +21,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_s
 from pooled_training_seeds import _sr, episodes  # noqa: E402
 
 POINTS = {  # training seed -> {passes per demonstration, relative to 300 demos at 4000 steps -> folder}
+    0: {
+        0.5: "results/fill_box_tiny_v3_d600_seed0",
+        1.0: "results/fill_box_tiny_v3",
+        1.5: "results/fill_box_tiny_v3_s6000_seed0",
+    },
     1: {
         0.5: "results/fill_box_tiny_v3_d600_seed1",
         1.0: "results/fill_box_tiny_v3_seed1",
@@ -28,7 +33,14 @@ POINTS = {  # training seed -> {passes per demonstration, relative to 300 demos 
     },
     2: {1.0: "results/fill_box_tiny_v3_seed2", 1.5: "results/fill_box_tiny_v3_s6000_seed2"},
 }
-STYLE = {1: ("-", 0.0), 2: ("--", 0.04)}  # line style, x offset so the bars do not overlap
+STYLE = {0: (":", -0.04), 1: ("-", 0.0), 2: ("--", 0.04)}  # line style, x offset so bars do not overlap
+
+
+def _eval(folder: str, first: int, name: str) -> str:
+    """The evaluation folder of one point (seed 0's 4000-step pair predates the `_seed0` suffix)."""
+    if folder == "results/fill_box_tiny_v3":
+        return f"{folder}/eval_noise0{'_seed50' if first == 50 else ''}/{name}"
+    return f"{folder}/eval_noise0_seed{first}/{name}"
 
 
 def main(out: Path) -> None:
@@ -43,7 +55,7 @@ def main(out: Path) -> None:
         for label, name, color in (("CogWAM `event`", "event", "C0"), ("no-state", "no_state", "C1")):
             xs, ys, lo, hi = [], [], [], []
             for x, folder in points.items():
-                paths = [f"{folder}/eval_noise0_seed{first}/{name}" for first in (0, 50)]
+                paths = [_eval(folder, first, name) for first in (0, 50)]
                 recs = [r for path in paths for r in episodes(path, t)]
                 a, b = bootstrap_interval(np.array([100.0 * bool(r["success"]) for r in recs]))
                 xs.append(x + dx), ys.append(_sr(recs)), lo.append(a), hi.append(b)
@@ -58,10 +70,10 @@ def main(out: Path) -> None:
     ax.set_xticks(list(POINTS[1]), ticks)
     ax.set_xlabel("passes over each demonstration (0.5x, 1x, 1.5x)")
     ax.set_ylabel("fill_box SR (%), seeds 0-99")
-    ax.set_title("fill_box alone, training seeds 1 (solid) and 2 (dashed)", fontsize=10)
+    ax.set_title("fill_box alone, training seeds 0 (dotted), 1 (solid), 2 (dashed)", fontsize=10)
     ax.set_ylim(0, 80)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=7)
+    ax.legend(loc="upper left", fontsize=6)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     print(f"wrote {out}")
