@@ -18,29 +18,21 @@ import numpy as np
 from cogwam_rl.algos.eval.metrics import bootstrap_interval
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_seed2"))
-from pooled_training_seeds import _sr, episodes  # noqa: E402
+from pooled_training_seeds import RUNS, _sr, episodes  # noqa: E402
 
-POINTS = {  # training seed -> {passes per demonstration, relative to 300 demos at 4000 steps -> folder}
-    0: {
-        0.5: "results/fill_box_tiny_v3_d600_seed0",
-        1.0: "results/fill_box_tiny_v3",
-        1.5: "results/fill_box_tiny_v3_s6000_seed0",
-    },
-    1: {
-        0.5: "results/fill_box_tiny_v3_d600_seed1",
-        1.0: "results/fill_box_tiny_v3_seed1",
-        1.5: "results/fill_box_tiny_v3_s6000_seed1",
-    },
-    2: {1.0: "results/fill_box_tiny_v3_seed2", 1.5: "results/fill_box_tiny_v3_s6000_seed2"},
-}
+POINTS = {0: (0.5, 1.0, 1.5), 1: (0.5, 1.0, 1.5), 2: (1.0, 1.5)}  # training seed -> the runs it has
 STYLE = {0: (":", -0.04), 1: ("-", 0.0), 2: ("--", 0.04)}  # line style, x offset so bars do not overlap
+SETS = (("0-49", 0), ("50-99", 50))
+ARM = {"no_state": 0, "event": 1}  # index in pooled_training_seeds.RUNS
 
 
-def _eval(folder: str, first: int, name: str) -> str:
-    """The evaluation folder of one point (seed 0's 4000-step pair predates the `_seed0` suffix)."""
-    if folder == "results/fill_box_tiny_v3":
-        return f"{folder}/eval_noise0{'_seed50' if first == 50 else ''}/{name}"
-    return f"{folder}/eval_noise0_seed{first}/{name}"
+def _evals(x: float, t: int, name: str) -> list[str]:
+    """The two evaluation folders (seeds 0-49, 50-99) of one point: passes per demonstration x, relative
+    to 300 demonstrations at 4000 steps (the 4000-step pairs' folders from `RUNS`)."""
+    if x == 1.0:
+        return [RUNS[t][s][ARM[name]] for s, _ in SETS]
+    folder = {0.5: "fill_box_tiny_v3_d600_seed", 1.5: "fill_box_tiny_v3_s6000_seed"}[x]
+    return [f"results/{folder}{t}/eval_noise0_seed{first}/{name}" for _, first in SETS]
 
 
 def main(out: Path) -> None:
@@ -50,13 +42,12 @@ def main(out: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.2, 3.6))
-    for t, points in POINTS.items():
+    for t, xs_run in POINTS.items():
         line, dx = STYLE[t]
         for label, name, color in (("CogWAM `event`", "event", "C0"), ("no-state", "no_state", "C1")):
             xs, ys, lo, hi = [], [], [], []
-            for x, folder in points.items():
-                paths = [_eval(folder, first, name) for first in (0, 50)]
-                recs = [r for path in paths for r in episodes(path, t)]
+            for x in xs_run:
+                recs = [r for path in _evals(x, t, name) for r in episodes(path, t)]
                 a, b = bootstrap_interval(np.array([100.0 * bool(r["success"]) for r in recs]))
                 xs.append(x + dx), ys.append(_sr(recs)), lo.append(a), hi.append(b)
             err = [np.array(ys) - np.array(lo), np.array(hi) - np.array(ys)]
