@@ -22,11 +22,15 @@ $(STAMP): $(PY) pyproject.toml
 install: $(STAMP)
 
 # The default suite (slow tests excluded); pytest exit code 5 ("no tests collected") is an error here.
+# Tests run in TEST_WORKERS pytest-xdist processes (auto: one per core; 0: in this process), a test file
+# per worker so that a module's fixtures (demonstrations, tiny trained models) are built once; every
+# test itself runs single-threaded (tests/conftest.py).
+TEST_WORKERS ?= auto
 test: $(STAMP)
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 test-all: $(STAMP)
-	$(PY) -m pytest -m ""
+	$(PY) -m pytest -m "" -n $(TEST_WORKERS) --dist loadfile
 
 # On a CUDA machine: the device tests (skipped elsewhere, so a missing GPU is an error here) and the
 # pretraining-step throughput of `small` on the GPU.
