@@ -8,7 +8,7 @@
 set -euo pipefail
 SEED=2 bash results/fill_box_tiny_v3_seed1/commands.sh
 # the three training seeds pooled (300 episode pairs; the interval covers the evaluation seeds)
-python results/fill_box_tiny_v3_seed2/pooled_training_seeds.py results/fill_box_tiny_v3_seed2/pooled_training_seeds.md
+python results/fill_box_tiny_v3_seed2/pooled_training_seeds.py results/fill_box_tiny_v3_seed2/pooled_training_seeds.md 0 1 2
 # The true state, added afterwards (1 core each, side by side: 394.1 s and 396.6 s): seed 2 on seeds 0-49,
 # seed 1 on seeds 50-99
 for spec in "2 0" "1 50"; do
