@@ -26,3 +26,5 @@ for first in 0 50; do
   python results/suite_tiny_v3_no_state/fill_box_outcomes.py $S/fill_box_outcomes_seed${first}_noise0.md \
     no_state=$R/no_state event=$R/event oracle_state=$R/oracle_state
 done
+# Where the generated state goes wrong: UPDATEs without a stage boundary, training seeds 0-3 (seeds 0-49)
+python results/fill_box_tiny_v3_seed3/false_updates.py results/fill_box_tiny_v3_seed3/false_updates_noise0.md
