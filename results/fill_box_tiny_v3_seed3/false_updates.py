@@ -6,7 +6,8 @@ stage boundary, per training seed (4000-step pairs, `event` gate, evaluation see
 An UPDATE at control step u (after the first, at 0) is at a boundary when u lies in [b, b + 10] for a true
 stage boundary b (10: the replanning interval); any other UPDATE is one without a boundary. A failed
 episode "goes wrong" at its first replanning step whose predicted subtask differs from the true one.
-Reads the episode records of results/fill_box_tiny_v3{,_seed1,_seed2,_seed3}.
+Reads the episode records of results/fill_box_tiny_v3{,_seed1,_seed2,_seed3}, and of seed 3's gate after
+`cogwam-rl finetune algo=ppo_gate` (results/fill_box_tiny_v3_seed3/ppo_gate).
 """
 
 from __future__ import annotations
@@ -17,9 +18,10 @@ from pathlib import Path
 from cogwam_rl.algos.eval.compare_runs import load_evaluation
 
 INTERVAL = 10  # control steps per replanning step (the checkpoints' replan_interval)
-EVALS = {
-    0: "results/fill_box_tiny_v3/eval_noise0/event",
-    **{t: f"results/fill_box_tiny_v3_seed{t}/eval_noise0_seed0/event" for t in (1, 2, 3)},
+EVALS = {  # row label -> evaluation folder
+    "0": "results/fill_box_tiny_v3/eval_noise0/event",
+    **{str(t): f"results/fill_box_tiny_v3_seed{t}/eval_noise0_seed0/event" for t in (1, 2, 3)},
+    "3, gate PPO (`ppo_gate/`)": "results/fill_box_tiny_v3_seed3/eval_noise0_seed0/ppo_gate",
 }
 
 
