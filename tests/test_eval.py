@@ -19,6 +19,7 @@ from cogwam_rl.algos.eval import (
     evaluate_policy,
     format_table,
     group_metrics,
+    needless_update_ticks,
     needless_updates,
     paired_difference,
     run_episodes,
@@ -107,6 +108,8 @@ def test_needless_updates_on_a_synthetic_tick_list():
     assert needless_updates([10, 70], [0, 20, 30, 60, 80]) == 2
     assert needless_updates([10, 15], [0, 20]) == 0  # two boundaries in one interval need one UPDATE
     assert needless_updates([], [0]) == 0 and needless_updates([50], [0, 10]) == 1  # 10 comes before it
+    assert needless_update_ticks([10, 70], [0, 20, 30, 60, 80]) == [30, 60]
+    assert needless_update_ticks([50], [10, 0, 10]) == [10]  # sorted, each tick once
     records = [
         _record(0, success=True, boundaries=[10], updates=[0, 10]),
         _record(1, boundaries=[10], updates=[0, 10, 20, 30, 40]),

@@ -7,6 +7,7 @@ from .evaluation import EvalConfig, evaluate, evaluate_policy, write_media
 from .metrics import (
     compare,
     group_metrics,
+    needless_update_ticks,
     needless_updates,
     paired_difference,
     summarize,
@@ -24,6 +25,7 @@ __all__ = [
     "evaluate_policy",
     "format_table",
     "group_metrics",
+    "needless_update_ticks",
     "needless_updates",
     "paired_difference",
     "policy_fingerprint",

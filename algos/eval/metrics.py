@@ -96,8 +96,8 @@ def transition_delays(boundaries: Sequence[int], updates: Sequence[int]) -> tupl
     return delays, answers.count(None)
 
 
-def needless_updates(boundaries: Sequence[int], updates: Sequence[int]) -> int:
-    """UPDATEs that no true transition asked for (see the module table).
+def needless_update_ticks(boundaries: Sequence[int], updates: Sequence[int]) -> list[int]:
+    """The ticks of the UPDATEs that no true transition asked for (see the module table), sorted.
 
     An UPDATE is needed when it is the forced first one (tick 0) or the first UPDATE at or after some true
     stage boundary (the one that the transition delay measures); two boundaries inside one replanning
@@ -109,8 +109,12 @@ def needless_updates(boundaries: Sequence[int], updates: Sequence[int]) -> int:
     """
     ups = sorted(set(updates))
     needed = ({0} & set(ups)) | set(_answering_updates(boundaries, ups))
-    needed.discard(None)
-    return len(ups) - len(needed)
+    return [u for u in ups if u not in needed]
+
+
+def needless_updates(boundaries: Sequence[int], updates: Sequence[int]) -> int:
+    """How many UPDATEs no true transition asked for: ``len(needless_update_ticks(...))``."""
+    return len(needless_update_ticks(boundaries, updates))
 
 
 def _mean(values: Iterable[float]) -> float | None:

@@ -3,9 +3,10 @@ stage boundary, per training seed (4000-step pairs, `event` gate, evaluation see
 
     python results/fill_box_tiny_v3_seed3/false_updates.py OUT.md
 
-An UPDATE at control step u (after the first, at 0) is at a boundary when u lies in [b, b + 10] for a true
-stage boundary b (10: the replanning interval); any other UPDATE is one without a boundary. A failed
-episode "goes wrong" at its first replanning step whose predicted subtask differs from the true one.
+An UPDATE without a boundary is a needless one of the evaluation (`needless_update_ticks`: neither the
+forced first one nor the first UPDATE at or after a true stage boundary); the others, less the forced
+first, are at a boundary. A failed episode "goes wrong" at its first replanning step whose predicted
+subtask differs from the true one.
 Reads the episode records of results/fill_box_tiny_v3{,_seed1,_seed2,_seed3}, and of seed 3's gate after
 `cogwam-rl finetune algo=ppo_gate` (results/fill_box_tiny_v3_seed3/ppo_gate).
 """
@@ -16,17 +17,15 @@ import sys
 from pathlib import Path
 
 from cogwam_rl.algos.eval.compare_runs import load_evaluation
+from cogwam_rl.algos.eval.metrics import needless_update_ticks
 
-INTERVAL = 10  # control steps per replanning step (the checkpoints' replan_interval)
-EVALS = {  # row label -> evaluation folder
-    "0": "results/fill_box_tiny_v3/eval_noise0/event",
-    **{str(t): f"results/fill_box_tiny_v3_seed{t}/eval_noise0_seed0/event" for t in (1, 2, 3)},
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_seed2"))
+from pooled_training_seeds import RUNS, _sr  # noqa: E402
+
+EVALS = {  # row label -> evaluation folder (`event` of the 4000-step pairs, seeds 0-49)
+    **{str(t): RUNS[t]["0-49"][1] for t in (0, 1, 2, 3)},
     "3, gate PPO (`ppo_gate/`)": "results/fill_box_tiny_v3_seed3/eval_noise0_seed0/ppo_gate",
 }
-
-
-def _at_boundary(step: int, boundaries: list[int]) -> bool:
-    return any(b <= step <= b + INTERVAL for b in boundaries)
 
 
 def row(path: str) -> dict:
@@ -34,9 +33,9 @@ def row(path: str) -> dict:
     at, off, wrong, wrong_at_off = 0, 0, 0, 0
     correct = {True: [0, 0], False: [0, 0]}  # success -> [correct steps, steps]
     for e in episodes:
-        updates = [u for u in e["updates"] if u > 0]
-        at += sum(_at_boundary(u, e["boundaries"]) for u in updates)
-        off += sum(not _at_boundary(u, e["boundaries"]) for u in updates)
+        needless = needless_update_ticks(e["boundaries"], e["updates"])
+        off += len(needless)
+        at += len({u for u in e["updates"] if u > 0}) - len(needless)
         correct[bool(e["success"])][0] += e["sem_correct"]
         correct[bool(e["success"])][1] += e["sem_steps"]
         if e["success"]:
@@ -46,10 +45,10 @@ def row(path: str) -> dict:
             continue
         wrong += 1
         step = e["ticks"][first]
-        wrong_at_off += step in e["updates"] and not _at_boundary(step, e["boundaries"])
+        wrong_at_off += step in needless
     n_fail = sum(not e["success"] for e in episodes)
     return {
-        "sr": 100.0 * sum(bool(e["success"]) for e in episodes) / len(episodes),
+        "sr": _sr(episodes),
         "at": at,
         "off": off,
         "acc_success": 100.0 * correct[True][0] / max(correct[True][1], 1),
