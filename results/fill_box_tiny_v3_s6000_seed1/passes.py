@@ -1,6 +1,6 @@
 """`fill_box` SR against the passes over each demonstration: 600 demonstrations at 4000 steps (0.5x), 300
 at 4000 (1x), 300 at 6000 (1.5x), CogWAM `event` and the no-state model, seeds 0-99; training seeds 0
-(dotted) and 1 (solid) and, where its runs exist (1x, 1.5x), training seed 2 (dashed).
+(dotted) and 1 (solid) and, where their runs exist (1x, 1.5x), training seeds 2 (dashed) and 3 (dash-dot).
 
     python results/fill_box_tiny_v3_s6000_seed1/passes.py OUT.png
 
@@ -20,8 +20,8 @@ from cogwam_rl.algos.eval.metrics import bootstrap_interval
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_seed2"))
 from pooled_training_seeds import RUNS, _sr, episodes  # noqa: E402
 
-POINTS = {0: (0.5, 1.0, 1.5), 1: (0.5, 1.0, 1.5), 2: (1.0, 1.5)}  # training seed -> the runs it has
-STYLE = {0: (":", -0.04), 1: ("-", 0.0), 2: ("--", 0.04)}  # line style, x offset so bars do not overlap
+POINTS = {0: (0.5, 1.0, 1.5), 1: (0.5, 1.0, 1.5), 2: (1.0, 1.5), 3: (1.0, 1.5)}  # training seed -> its runs
+STYLE = {0: (":", -0.06), 1: ("-", -0.02), 2: ("--", 0.02), 3: ("-.", 0.06)}  # style, x offset
 SETS = (("0-49", 0), ("50-99", 50))
 ARM = {"no_state": 0, "event": 1}  # index in pooled_training_seeds.RUNS
 
@@ -61,7 +61,7 @@ def main(out: Path) -> None:
     ax.set_xticks(list(POINTS[1]), ticks)
     ax.set_xlabel("passes over each demonstration (0.5x, 1x, 1.5x)")
     ax.set_ylabel("fill_box SR (%), seeds 0-99")
-    ax.set_title("fill_box alone, training seeds 0 (dotted), 1 (solid), 2 (dashed)", fontsize=10)
+    ax.set_title("fill_box alone, training seeds 0 (dotted), 1 (solid), 2 (dashed), 3 (dash-dot)", fontsize=9)
     ax.set_ylim(0, 80)
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", fontsize=6)
