@@ -12,3 +12,9 @@ SEED=3 bash results/fill_box_tiny_v3_s6000_seed0/oracle_state.sh
 # training seeds 0-3 pooled (400 episode pairs), and the passes plot with seed 3's points (dash-dot)
 python results/fill_box_tiny_v3_s6000_seed1/pooled_s6000.py results/fill_box_tiny_v3_s6000_seed3/pooled_s6000_seeds0123.md 0 1 2 3
 python results/fill_box_tiny_v3_s6000_seed1/passes.py results/fill_box_tiny_v3_s6000_seed1/passes.png
+# The true state on the 6000-step checkpoints of training seeds 1 and 2 as well (one seed after the other,
+# its two seed sets side by side, 1 core each, the machine otherwise to itself: 345-387 s and 361-382 s),
+# then what the predicted state costs at 6000 steps, per training seed and pooled (400 episode pairs)
+SEED=1 bash results/fill_box_tiny_v3_s6000_seed0/oracle_state.sh
+SEED=2 bash results/fill_box_tiny_v3_s6000_seed0/oracle_state.sh
+python results/fill_box_tiny_v3_s6000_seed3/true_state_s6000.py results/fill_box_tiny_v3_s6000_seed3/true_state_s6000.md 0 1 2 3
