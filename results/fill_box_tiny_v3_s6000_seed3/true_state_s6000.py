@@ -33,8 +33,8 @@ def _folder(t: int, first: int, arm: str) -> Path:
 
 
 def main(out: Path, seeds: list[int]) -> None:
-    missing = [str(_folder(t, f, a)) for t in seeds for f in (0, 50) for a in ARMS.values()]
-    if missing := [p for p in missing if not Path(p).is_dir()]:
+    folders = [_folder(t, f, a) for t in seeds for f in (0, 50) for a in ARMS.values()]
+    if missing := [str(p) for p in folders if not p.is_dir()]:
         raise SystemExit(
             "missing evaluations (run the seed's commands.sh / oracle_state.sh):\n" + "\n".join(missing)
         )
