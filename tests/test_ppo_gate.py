@@ -20,6 +20,7 @@ from cogwam_rl.algos.ppo_gate import (
     finetune,
     kl_to_reference,
     make_gate_actor,
+    temper_decision_head,
 )
 from cogwam_rl.envs.rewards import noop_steps, oracle_errors
 from cogwam_rl.envs.torchrl_env import make_torchrl_env, policy_env_kwargs
@@ -387,6 +388,53 @@ def test_bad_configs_name_the_option(checkpoint, tmp_path):
     bad.noise_scale = -1.0
     with pytest.raises(ValueError, match="noise_scale must be >= 0"):
         finetune(bad, progress=False)
+
+
+def test_tempering_softens_the_head_and_keeps_the_event_decisions(checkpoint):
+    policy = load_policy(checkpoint, gate="event")
+    policy.cfg.decision_threshold = 0.2
+    policy.set_gate("event")
+    head = policy.model.semantic_planner.decision_head
+    feats = torch.randn(256, policy.cfg.d_model) * 4
+    with torch.no_grad():
+        before = head(feats)
+        temper_decision_head(policy, 2.0)
+        after = head(feats)
+    torch.testing.assert_close(after, before / 2.0)
+    # known answer: odds(0.2) = 1/4, its square root 1/2, so the moved threshold is 1/3
+    assert policy.cfg.decision_threshold == pytest.approx(1.0 / 3.0)
+    assert policy.gate.default_threshold == pytest.approx(1.0 / 3.0)
+    p_before, p_after = torch.softmax(before, -1)[:, 1], torch.softmax(after, -1)[:, 1]
+    assert torch.equal(p_before >= 0.2, p_after >= policy.cfg.decision_threshold)
+
+    def entropy(p):
+        return -(p * p.log() + (1 - p) * (1 - p).log())
+
+    assert bool((entropy(p_after) >= entropy(p_before) - 1e-6).all())
+    assert float(entropy(p_after).mean()) > float(entropy(p_before).mean())
+    with pytest.raises(ValueError, match=r"algo.temperature=0.0: must be a finite number > 0"):
+        temper_decision_head(policy, 0.0)
+
+
+def test_a_tempered_run_saves_the_softened_head_once_and_its_kl_reference_is_it(checkpoint, tmp_path):
+    base = load_policy(checkpoint)
+    base.cfg.decision_threshold = 0.2
+    path = tmp_path / "pre"
+    save_policy(base, path / "checkpoint")
+    head = "planner.decision_head.linear.weight"
+    cfg = dict(temperature=2.0, lr=0.0)  # a frozen head: what is saved is the tempering alone
+    rows = finetune(_cfg(path, tmp_path, iterations=1, **cfg), progress=False)["history"]
+    assert rows[0]["kl_ref"] == 0.0  # the reference is the softened head, not the pretrained one
+    for run in (1, 2):  # the fresh run, then a resumed one: tempered once, not once per start
+        saved = load_policy(tmp_path / "ft")
+        torch.testing.assert_close(saved.model.state_dict()[head], base.model.state_dict()[head] / 2.0)
+        assert saved.cfg.decision_threshold == pytest.approx(1.0 / 3.0)
+        if run == 1:
+            finetune(_cfg(path, tmp_path, resume=True, iterations=2, **cfg), progress=False)
+    with pytest.raises(ValueError, match="algo.temperature"):
+        finetune(_cfg(path, tmp_path, resume=True, iterations=3, lr=0.0), progress=False)
+    with pytest.raises(ValueError, match=r"algo.temperature=-1.0: must be a finite number > 0"):
+        finetune(_cfg(path, tmp_path / "bad", temperature=-1.0), progress=False)
 
 
 def test_actor_gate_records_the_forced_first_update(checkpoint):

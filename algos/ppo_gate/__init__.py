@@ -11,6 +11,7 @@ from .train import (
     kl_to_reference,
     make_gate_actor,
     make_value_head,
+    temper_decision_head,
 )
 
 __all__ = [
@@ -25,4 +26,5 @@ __all__ = [
     "kl_to_reference",
     "make_gate_actor",
     "make_value_head",
+    "temper_decision_head",
 ]

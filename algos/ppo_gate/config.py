@@ -23,6 +23,11 @@ class PPOGateAlgo:
         kl_coef: weight of KL(gate || pretrained gate) on the stored features (keeps the gate from
             collapsing to always-KEEP or always-UPDATE).
         value_hidden: width of the value head's hidden layer.
+        temperature: > 1 softens the pretrained decision head before training (its logits divided by
+            it, :func:`~cogwam_rl.algos.ppo_gate.temper_decision_head`), so that on-policy sampling
+            explores a gate that imitation left almost deterministic; the event gate's decisions are
+            unchanged by it (the saved ``decision_threshold`` moves with the logits) and the KL
+            reference is the softened head. 1 = off.
         regen_cost: reward cost per UPDATE (the fixed-cost variant).
         stale_cost: reward cost per KEEP on a stale state (0 = off).
         noop_cost: reward cost per UPDATE that wrote the carried state back unchanged, a regeneration that
@@ -59,6 +64,7 @@ class PPOGateAlgo:
     max_grad_norm: float = 1.0
     kl_coef: float = 0.1
     value_hidden: int = 64
+    temperature: float = 1.0
     regen_cost: float = 0.05
     stale_cost: float = 0.0
     noop_cost: float = 0.0

@@ -27,6 +27,7 @@ head) with the value head, optimizer and schedule state beside it (``gate_traine
 from __future__ import annotations
 
 import copy
+import math
 import os
 import time
 from pathlib import Path
@@ -100,6 +101,21 @@ def freeze_all_but_gate(policy: CogWAMPolicy) -> list[nn.Parameter]:
         if p.requires_grad:
             trained.append(p)
     return trained
+
+
+@torch.no_grad()
+def temper_decision_head(policy: CogWAMPolicy, temperature: float) -> None:
+    """Divides the decision head's logits by ``temperature`` (its output layer's weight and bias, in
+    place) and moves the model's ``decision_threshold`` p to ``sigmoid(logit(p) / temperature)``, so that
+    the ``event`` gate takes the same decisions: with two classes P(UPDATE) = sigmoid(l_U - l_K), and
+    ``P >= p`` holds exactly when ``(l_U - l_K) / T >= logit(p) / T``. Only sampling gets softer."""
+    _check_temperature(temperature)
+    head = policy.model.semantic_planner.decision_head
+    head.linear.weight.div_(temperature)
+    head.linear.bias.div_(temperature)
+    p = policy.cfg.decision_threshold
+    policy.cfg.decision_threshold = 1.0 / (1.0 + math.exp(-math.log(p / (1.0 - p)) / temperature))
+    policy.set_gate(policy.gate)
 
 
 @torch.no_grad()
@@ -195,6 +211,12 @@ def _check_config(cfg: PPOGateConfig) -> None:
             f"algo.num_envs={a.num_envs}"
         )
     check_costs(a, extra=("budget", "kl_coef"))
+    _check_temperature(a.temperature)
+
+
+def _check_temperature(temperature: float) -> None:
+    if not temperature > 0.0 or not math.isfinite(temperature):
+        raise ValueError(f"algo.temperature={temperature}: must be a finite number > 0")
 
 
 def _fixed(cfg: PPOGateConfig) -> dict:
@@ -261,6 +283,8 @@ def finetune(cfg: PPOGateConfig, progress: bool = True) -> dict:
         raise ValueError(
             f"{cfg.checkpoint} has no Semantic State (semantic=false): there is no gate to train"
         )
+    if a.temperature != 1.0:  # before the KL reference is taken, and before a resume loads its head
+        temper_decision_head(policy, a.temperature)
     reference = copy.deepcopy(policy.model.semantic_planner.decision_head).requires_grad_(False)
     trained = freeze_all_but_gate(policy)
     actor = make_gate_actor(policy)

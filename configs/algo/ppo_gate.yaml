@@ -16,6 +16,8 @@ critic_coeff: 0.5
 max_grad_norm: 1.0
 kl_coef: 0.1              # KL(gate || pretrained gate) on the stored features
 value_hidden: 64
+temperature: 1.0          # > 1: the pretrained decision head's logits divided by it (softer sampling,
+                          # same event decisions); the KL reference is the softened head
 regen_cost: 0.05          # reward cost per UPDATE (stage progress: +1 per stage, +1 on success)
 stale_cost: 0.0           # reward cost per KEEP while the carried subtask is not the true one
 noop_cost: 0.0            # reward cost per UPDATE that wrote the carried state back unchanged
