@@ -235,6 +235,37 @@ def test_exposure_run_writes_a_loadable_checkpoint_and_logs(pretrained, demos, t
     assert resumed["history"][2]["onpolicy_buffer"] == 24
 
 
+def test_semantic_only_exposure_trains_the_semantic_path_alone(demos, tmp_path):
+    path = tmp_path / "pre"
+    env = make_torchrl_env(TASK)
+    save_policy(make_policy(env, "tiny", gate="event", separate_semantic=True), path / "checkpoint")
+    algo = dict(iterations=1, num_envs=2, frames_per_batch=8, updates=2, batch_size=4, offline_samples=16)
+    algo |= dict(buffer_size=64, data=[str(demos)], beta=0.0, train="semantic")
+
+    def cfg(checkpoint, **over):
+        return ExposureConfig(
+            checkpoint=str(checkpoint),
+            tasks=[TASK],
+            max_steps=SHORT,
+            out=str(tmp_path / "x"),
+            threads=1,
+            algo=ExposureAlgo(**(algo | over)),
+        )
+
+    before = load_policy(path).model.state_dict()
+    finetune(cfg(path), progress=False)
+    after = load_policy(tmp_path / "x").model.state_dict()
+    changed = {k for k in before if not torch.equal(before[k], after[k])}
+    assert any(k.startswith("sem_planner.decision_head.") for k in changed), changed
+    assert changed and all(k.startswith(("sem_encoder.", "sem_planner.")) for k in changed), changed
+    shared = tmp_path / "shared"
+    save_policy(make_policy(env, "tiny", gate="event"), shared / "checkpoint")
+    with pytest.raises(ValueError, match="algo.train=semantic needs a model with separate_semantic=true"):
+        finetune(cfg(shared), progress=False)
+    with pytest.raises(ValueError, match=r"unknown algo.train 'action'; valid: all, semantic"):
+        finetune(cfg(path, train="action"), progress=False)
+
+
 @pytest.mark.parametrize(
     "algo, key", [("ppo_gate", "kl_coef"), ("sb3", "learner"), ("exposure", "beta_schedule")]
 )

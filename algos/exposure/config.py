@@ -25,6 +25,9 @@ class ExposureAlgo:
         beta / beta_end / beta_decay / beta_schedule: DAgger's expert mixing (``schedules.py``).
         rho / rho_lo / rho_hi / rho_schedule: exposure of the action branch to the visited states.
         objective: the imitation loss weights (as pretraining).
+        train: which parameters train: ``all`` (the whole model but a frozen teacher) or ``semantic``
+            (only the semantic path, ``sem_encoder`` and ``sem_planner`` of a ``separate_semantic``
+            model: DAgger for the gate and the state it writes, the action stream left as pretrained).
         checkpoint_every: iterations between checkpoints (the last one is always written).
     """
 
@@ -52,6 +55,7 @@ class ExposureAlgo:
     rho_hi: float = 0.9
     rho_schedule: str = "fixed"
     objective: ObjectiveConfig = field(default_factory=lambda: ObjectiveConfig(lambda_sem=1.0))
+    train: str = "all"
     checkpoint_every: int = 2
 
 

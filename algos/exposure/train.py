@@ -50,6 +50,30 @@ from .samples import MixedReplay, offline_samples, onpolicy_samples, training_vi
 from .schedules import BETA_KINDS, RHO_KINDS, beta_at, rho_for
 
 TRAINER = "exposure_trainer"
+TRAIN_KINDS = ("all", "semantic")
+SEMANTIC_PATH = ("sem_encoder.", "sem_planner.")
+"""The parameter prefixes ``algo.train=semantic`` trains (a ``separate_semantic`` model's semantic path)."""
+
+
+def trained_parameters(model, train: str) -> list[torch.nn.Parameter]:
+    """The parameters ``algo.train`` names, with ``requires_grad`` set on them only: ``all`` = every
+    parameter but the frozen teacher's, ``semantic`` = :data:`SEMANTIC_PATH` (``separate_semantic``
+    models only: elsewhere the semantic path is the action path too)."""
+    if train not in TRAIN_KINDS:
+        raise ValueError(f"unknown algo.train {train!r}; valid: {', '.join(TRAIN_KINDS)}")
+    if train == "semantic" and not model.cfg.separate_semantic:
+        raise ValueError(
+            "algo.train=semantic needs a model with separate_semantic=true (in a shared-planner model "
+            "the semantic path is the action path too)"
+        )
+    params = []
+    for name, p in model.named_parameters():
+        keep = not name.startswith("teacher.") if train == "all" else name.startswith(SEMANTIC_PATH)
+        if train == "semantic":
+            p.requires_grad_(keep)
+        if keep and p.requires_grad:
+            params.append(p)
+    return params
 
 
 def collection_stats(data) -> dict:
@@ -97,6 +121,8 @@ def _check(cfg: ExposureConfig) -> None:
         raise ValueError(f"unknown algo.beta_schedule {a.beta_schedule!r}; valid: {', '.join(BETA_KINDS)}")
     if a.rho_schedule not in RHO_KINDS:
         raise ValueError(f"unknown algo.rho_schedule {a.rho_schedule!r}; valid: {', '.join(RHO_KINDS)}")
+    if a.train not in TRAIN_KINDS:
+        raise ValueError(f"unknown algo.train {a.train!r}; valid: {', '.join(TRAIN_KINDS)}")
     for name in ("iterations", "num_envs", "updates", "batch_size", "buffer_size", "offline_samples"):
         if getattr(a, name) < 1:
             raise ValueError(f"algo.{name} must be >= 1, got {getattr(a, name)}")
@@ -155,9 +181,7 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
     buffer = MixedReplay(
         offline_samples(demos, a.offline_samples, spec, generator), a.buffer_size, a.online_ratio
     )
-    params = [
-        p for n, p in policy.model.named_parameters() if p.requires_grad and not n.startswith("teacher.")
-    ]
+    params = trained_parameters(policy.model, a.train)
     opt = torch.optim.AdamW(params, lr=a.lr, betas=(0.9, 0.95), eps=1e-8, weight_decay=a.weight_decay)
     start, last = 0, {}
     if cfg.resume and (out / "checkpoint" / f"{TRAINER}.json").is_file():

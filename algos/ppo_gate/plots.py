@@ -8,7 +8,8 @@ from cogwam_rl.atomic import save_figure_atomic
 
 
 def plot_finetune(rows: list[dict], path: Path) -> Path | None:
-    """Reward, UPDATE share and regenerations per episode, SR / SSR of finished episodes, cost and KL."""
+    """Reward, UPDATE share and regenerations per episode, SR / SSR of finished episodes, cost, KL and the
+    gate's policy entropy (a head that imitation left near-deterministic explores nothing)."""
     if not rows:
         return None
 
@@ -42,7 +43,8 @@ def plot_finetune(rows: list[dict], path: Path) -> Path | None:
     axes[2].legend()
     axes[3].plot(*series("regen_cost"), label="cost per UPDATE")
     axes[3].plot(*series("kl_ref"), label="KL to pretrained")
-    axes[3].set_title("cost (Lagrange multiplier) and KL")
+    axes[3].plot(*series("entropy"), label="gate entropy (nats)")
+    axes[3].set_title("cost (Lagrange multiplier), KL, entropy")
     axes[3].legend()
     for ax in axes:
         ax.set_xlabel("iteration")

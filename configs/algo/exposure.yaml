@@ -28,4 +28,5 @@ objective:
   lambda_world: 1.0
   lambda_sem: 1.0
   gen_on_keep: 0.25
+train: all                  # all | semantic (only sem_encoder + sem_planner; needs separate_semantic)
 checkpoint_every: 2
