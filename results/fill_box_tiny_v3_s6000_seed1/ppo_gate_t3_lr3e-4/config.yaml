@@ -1,0 +1,41 @@
+name: ppo_gate
+checkpoint: results/fill_box_tiny_v3_s6000_seed1/sep
+tasks:
+- fill_box
+variant: std
+max_steps: 0
+out: runs/ppo_gate_t3_lr3e-4_fill_box_s6000_seed1
+seed: 0
+threads: 2
+logger: csv
+resume: false
+noise_scale: 0.0
+algo:
+  name: ppo_gate
+  iterations: 40
+  num_envs: 10
+  frames_per_batch: 360
+  epochs: 4
+  minibatch: 64
+  lr: 0.0003
+  value_lr: 0.001
+  clip_epsilon: 0.2
+  gamma: 0.99
+  lmbda: 0.95
+  entropy_coeff: 0.01
+  critic_coeff: 0.5
+  max_grad_norm: 1.0
+  kl_coef: 0.02
+  value_hidden: 64
+  temperature: 3.0
+  regen_cost: 0.0
+  stale_cost: 0.0
+  noop_cost: 0.0
+  needless_cost: 1.0
+  late_cost: 0.6
+  dense_scale: 0.0
+  budget: 0.0
+  lagrange_lr: 0.05
+  lagrange_max: 2.0
+  parallel: false
+  checkpoint_every: 5
