@@ -32,8 +32,10 @@ def _folder(t: int, first: int, arm: str) -> Path:
     return Path(f"results/fill_box_tiny_v3_s6000_seed{t}/eval_noise0_seed{first}/{arm}")
 
 
-def main(out: Path, seeds: list[int]) -> None:
-    folders = [_folder(t, f, a) for t in seeds for f in (0, 50) for a in ARMS.values()]
+def main(out: Path, seeds: list[int], arms_of: dict = ARMS, rows: list = ROWS) -> None:
+    """Writes one table per training seed and one pooled over ``seeds``: ``arms_of`` maps a row name to
+    its evaluation folder name, ``rows`` the differences (as ``ROWS``)."""
+    folders = [_folder(t, f, a) for t in seeds for f in (0, 50) for a in arms_of.values()]
     if missing := [str(p) for p in folders if not p.is_dir()]:
         raise SystemExit(
             "missing evaluations (run the seed's commands.sh / oracle_state.sh):\n" + "\n".join(missing)
@@ -42,10 +44,10 @@ def main(out: Path, seeds: list[int]) -> None:
     for group in [[t] for t in seeds] + ([seeds] if len(seeds) > 1 else []):
         arms = {
             name: [r for t in group for f in (0, 50) for r in episodes(str(_folder(t, f, arm)), t)]
-            for name, arm in ARMS.items()
+            for name, arm in arms_of.items()
         }
         which = "training seed" + ("s " if len(group) > 1 else " ") + ", ".join(map(str, group))
-        sections.append(table(f"6000 steps, {which}; seeds 0-99", arms, ROWS))
+        sections.append(table(f"6000 steps, {which}; seeds 0-99", arms, rows))
     out.write_text("\n".join(sections))
     print(out.read_text())
 
