@@ -55,25 +55,25 @@ SEMANTIC_PATH = ("sem_encoder.", "sem_planner.")
 """The parameter prefixes ``algo.train=semantic`` trains (a ``separate_semantic`` model's semantic path)."""
 
 
-def trained_parameters(model, train: str) -> list[torch.nn.Parameter]:
-    """The parameters ``algo.train`` names, with ``requires_grad`` set on them only: ``all`` = every
-    parameter but the frozen teacher's, ``semantic`` = :data:`SEMANTIC_PATH` (``separate_semantic``
-    models only: elsewhere the semantic path is the action path too)."""
+def _check_train(train: str) -> None:
     if train not in TRAIN_KINDS:
         raise ValueError(f"unknown algo.train {train!r}; valid: {', '.join(TRAIN_KINDS)}")
-    if train == "semantic" and not model.cfg.separate_semantic:
-        raise ValueError(
-            "algo.train=semantic needs a model with separate_semantic=true (in a shared-planner model "
-            "the semantic path is the action path too)"
-        )
-    params = []
-    for name, p in model.named_parameters():
-        keep = not name.startswith("teacher.") if train == "all" else name.startswith(SEMANTIC_PATH)
-        if train == "semantic":
-            p.requires_grad_(keep)
-        if keep and p.requires_grad:
-            params.append(p)
-    return params
+
+
+def trained_parameters(model, train: str) -> list[torch.nn.Parameter]:
+    """The parameters ``algo.train`` names: ``all`` = every trainable parameter but the frozen teacher's,
+    ``semantic`` = :data:`SEMANTIC_PATH` (``requires_grad`` switched off elsewhere; ``separate_semantic``
+    models only: otherwise the semantic path is the action path too)."""
+    _check_train(train)
+    if train == "semantic":
+        if not model.cfg.separate_semantic:
+            raise ValueError(
+                "algo.train=semantic needs a model with separate_semantic=true (in a shared-planner model "
+                "the semantic path is the action path too)"
+            )
+        for name, p in model.named_parameters():
+            p.requires_grad_(name.startswith(SEMANTIC_PATH))
+    return [p for n, p in model.named_parameters() if p.requires_grad and not n.startswith("teacher.")]
 
 
 def collection_stats(data) -> dict:
@@ -121,8 +121,7 @@ def _check(cfg: ExposureConfig) -> None:
         raise ValueError(f"unknown algo.beta_schedule {a.beta_schedule!r}; valid: {', '.join(BETA_KINDS)}")
     if a.rho_schedule not in RHO_KINDS:
         raise ValueError(f"unknown algo.rho_schedule {a.rho_schedule!r}; valid: {', '.join(RHO_KINDS)}")
-    if a.train not in TRAIN_KINDS:
-        raise ValueError(f"unknown algo.train {a.train!r}; valid: {', '.join(TRAIN_KINDS)}")
+    _check_train(a.train)
     for name in ("iterations", "num_envs", "updates", "batch_size", "buffer_size", "offline_samples"):
         if getattr(a, name) < 1:
             raise ValueError(f"algo.{name} must be >= 1, got {getattr(a, name)}")
