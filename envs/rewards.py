@@ -123,6 +123,11 @@ class OracleErrors(NamedTuple):
     """an UPDATE that no true stage change asked for"""
     late: torch.Tensor
     """a KEEP while a true stage change waits for its UPDATE"""
+    needed: torch.Tensor
+    """the ``oracle`` gate's decision: the forced first UPDATE, or the true stage count differs from the
+    one at the last UPDATE (true where the count at the last UPDATE is unknown)"""
+    known: torch.Tensor
+    """the stage count at the env's last UPDATE was known before this tick"""
     stage_at_update: torch.Tensor
     """each env's true stage count at its last UPDATE, this tick's included"""
 
@@ -150,5 +155,7 @@ def oracle_errors(td: TensorDictBase, stage_at_update: torch.Tensor | None) -> O
     return OracleErrors(
         needless=update & later & ~moved,
         late=~update & later & known & moved,
+        needed=~later | moved,
+        known=known,
         stage_at_update=torch.where(update, stage, stage_at_update),
     )

@@ -17,7 +17,9 @@ from cogwam_rl.algos.exposure import (
     ExposureAlgo,
     ExposureConfig,
     MixedReplay,
+    StageLabels,
     beta_at,
+    collection_stats,
     finetune,
     onpolicy_samples,
     rho_for,
@@ -132,6 +134,36 @@ def test_replay_mix_ratio_holds():
         MixedReplay(_rows(4, False), capacity=4, ratio=1.5)
 
 
+def _ticks(stages, decisions, n_decisions) -> TensorDict:
+    """A ``[1 env, T]`` batch: the true stage count, the gate's decision and the decision index per tick."""
+    t = len(stages)
+    done = torch.zeros(1, t, 4, dtype=torch.bool)
+    for i, n in enumerate(stages):
+        done[0, i, :n] = True
+    td = TensorDict({}, [1, t])
+    td.set(keys.STAGE_DONE, done)
+    td.set(keys.GATE_DECISION, torch.tensor([decisions]))
+    td.set(keys.N_DECISIONS, torch.tensor([n_decisions]))
+    return td
+
+
+def test_stage_labels_are_the_oracle_gates_decisions_from_the_policys_history():
+    labeler = StageLabels()
+    # the stage count at each tick, the policy's decisions (its first is the forced UPDATE)
+    labels, valid = labeler(_ticks([0, 0, 1, 1, 1, 2], [1, 1, 0, 1, 0, 0], [0, 1, 2, 3, 4, 5]))
+    # tick 1: an UPDATE at count 0 -> count unchanged: KEEP; tick 2: 0 -> 1 UPDATE (the policy kept);
+    # tick 3: still 1 != 0 (the last UPDATE's): UPDATE; tick 4: 1 == 1 after the tick-3 UPDATE: KEEP
+    assert labels.tolist() == [[1, 0, 1, 1, 0, 1]]
+    assert valid.tolist() == [[False] + [True] * 5]  # the first: no UPDATE before it (never a target)
+    # carried into the next batch: the last UPDATE (tick 3) saw count 1; an episode reset restarts it
+    labels, valid = labeler(_ticks([2, 0, 0], [0, 1, 0], [6, 0, 1]))
+    assert labels.tolist() == [[1, 1, 0]] and valid.all()
+    fresh, valid = StageLabels()(_ticks([1, 1], [0, 0], [3, 4]))  # after a resume: no UPDATE seen yet
+    assert not valid.any()
+    with pytest.raises(ValueError, match=r"stage labels need an \[envs, time\] collector batch"):
+        StageLabels()(_ticks([0], [1], [0])[0])
+
+
 @pytest.fixture(scope="module")
 def pretrained(tmp_path_factory):
     policy = make_policy(make_torchrl_env(TASK), "tiny", gate="oracle_state")
@@ -171,6 +203,13 @@ def test_onpolicy_samples_hold_the_truth_and_the_expert_chunk(pretrained):
         samples.get(("target", "decision"))[valid], flat.get(keys.STAGE_CHANGED)[valid].long()
     )
     assert flat.get(keys.STAGE_CHANGED)[valid].any() and not valid.all()
+    # the oracle_state gate takes the oracle gate's decisions: the stage labels are its own decisions
+    oracle = StageLabels()(data)
+    staged = onpolicy_samples(data, policy.tokenizer, oracle)
+    later = staged.get(("target", "valid"))
+    torch.testing.assert_close(staged.get(("target", "decision"))[later], flat.get(keys.GATE_DECISION)[later])
+    stats = collection_stats(data, oracle)
+    assert stats["oracle_agree"] == 100.0 and stats["late_share"] == stats["needless_share"] == 0.0
     phys, sem, exposed = training_views(samples, rho=1.0)
     torch.testing.assert_close(phys.get(keys.SEM_SUBTASK), samples.get(("cond", "predicted", "subtask")))
     torch.testing.assert_close(sem.get(keys.SEM_SUBTASK), samples.get(("prev", "subtask")))
@@ -262,8 +301,39 @@ def test_semantic_only_exposure_trains_the_semantic_path_alone(demos, tmp_path):
     save_policy(make_policy(env, "tiny", gate="event"), shared / "checkpoint")
     with pytest.raises(ValueError, match="algo.train=semantic needs a model with separate_semantic=true"):
         finetune(cfg(shared), progress=False)
-    with pytest.raises(ValueError, match=r"unknown algo.train 'action'; valid: all, semantic"):
+    with pytest.raises(ValueError, match=r"unknown algo.train 'action'; valid: all, semantic, decision"):
         finetune(cfg(path, train="action"), progress=False)
+    with pytest.raises(ValueError, match=r"unknown algo.decision_labels 'sync'; valid: state, stage"):
+        finetune(cfg(path, decision_labels="sync"), progress=False)
+
+
+def test_decision_only_exposure_trains_the_decision_head_alone_on_stage_labels(demos, tmp_path):
+    path = tmp_path / "pre"
+    save_policy(make_policy(make_torchrl_env(TASK), "tiny", gate="event"), path / "checkpoint")
+    algo = ExposureAlgo(
+        iterations=1,
+        num_envs=2,
+        frames_per_batch=8,
+        updates=3,
+        batch_size=4,
+        offline_samples=16,
+        buffer_size=64,
+        data=[str(demos)],
+        beta=0.0,
+        lr=1e-2,
+        train="decision",
+        decision_labels="stage",
+    )
+    cfg = ExposureConfig(
+        checkpoint=str(path), tasks=[TASK], max_steps=SHORT, out=str(tmp_path / "x"), threads=1, algo=algo
+    )
+    before = load_policy(path).model.state_dict()
+    result = finetune(cfg, progress=False)
+    after = load_policy(tmp_path / "x").model.state_dict()
+    changed = {k for k in before if not torch.equal(before[k], after[k])}
+    assert changed and all(k.startswith("planner.decision_head.") for k in changed), changed
+    row = result["history"][-1]
+    assert 0.0 <= row["oracle_agree"] <= 100.0 and row["decision"] == row["total"]
 
 
 @pytest.mark.parametrize(

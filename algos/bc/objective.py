@@ -116,6 +116,17 @@ def semantic_path_cache(model: CogWAMModel, batch: TensorDictBase):
     return semantic_cache(model, ctx, batch, semantic=True)
 
 
+def _decision_ce(logits: torch.Tensor, batch: TensorDictBase) -> torch.Tensor:
+    target, valid = batch.get(("target", "decision")), batch.get(("target", "valid"))
+    return F.cross_entropy(logits[valid], target[valid]) if valid.any() else logits.sum() * 0.0
+
+
+def decision_loss(model: CogWAMModel, batch: TensorDictBase) -> torch.Tensor:
+    """The decision cross-entropy of :func:`semantic_losses` alone (no generation forward)."""
+    logits, _ = model.semantic_planner.decide(semantic_path_cache(model, batch))
+    return _decision_ce(logits, batch)
+
+
 def semantic_losses(
     model: CogWAMModel, batch: TensorDictBase, cfg: ObjectiveConfig, generator: torch.Generator | None = None
 ) -> dict[str, torch.Tensor]:
@@ -125,8 +136,8 @@ def semantic_losses(
     planner = model.semantic_planner
     cache = semantic_path_cache(model, batch)  # S_{t-}
     logits, _ = planner.decide(cache)
-    target, valid = batch.get(("target", "decision")), batch.get(("target", "valid"))
-    decision = F.cross_entropy(logits[valid], target[valid]) if valid.any() else logits.sum() * 0.0
+    decision = _decision_ce(logits, batch)
+    target = batch.get(("target", "decision"))
     rows = generation_mask(target.cpu(), cfg.gen_on_keep, generator).to(target.device)
     if rows.any():
         sub = cache.select(rows)

@@ -1,7 +1,7 @@
 """``cogwam-rl finetune algo=exposure``: DAgger over the Semantic State (on-policy exposure correction)."""
 
 from .config import ExposureAlgo, ExposureConfig
-from .samples import MixedReplay, offline_samples, onpolicy_samples, training_views
+from .samples import MixedReplay, StageLabels, offline_samples, onpolicy_samples, training_views
 from .schedules import beta_at, rho_for
 from .train import collection_stats, finetune
 
@@ -9,6 +9,7 @@ __all__ = [
     "ExposureAlgo",
     "ExposureConfig",
     "MixedReplay",
+    "StageLabels",
     "beta_at",
     "collection_stats",
     "finetune",

@@ -25,9 +25,16 @@ class ExposureAlgo:
         beta / beta_end / beta_decay / beta_schedule: DAgger's expert mixing (``schedules.py``).
         rho / rho_lo / rho_hi / rho_schedule: exposure of the action branch to the visited states.
         objective: the imitation loss weights (as pretraining).
-        train: which parameters train: ``all`` (the whole model but a frozen teacher) or ``semantic``
+        train: which parameters train: ``all`` (the whole model but a frozen teacher), ``semantic``
             (only the semantic path, ``sem_encoder`` and ``sem_planner`` of a ``separate_semantic``
-            model: DAgger for the gate and the state it writes, the action stream left as pretrained).
+            model: DAgger for the gate and the state it writes, the action stream left as pretrained) or
+            ``decision`` (only the decision head, the LayerNorm + linear layer on the decision slot's
+            features: DAgger for the gate's timing alone; states, generation and actions stay exactly as
+            pretrained; the loss is the decision cross-entropy alone).
+        decision_labels: the on-policy decision targets: ``state`` (UPDATE where the carried state
+            differs from the sim's true one, :func:`cogwam_rl.labels.relabel`) or ``stage`` (the ``oracle``
+            gate's: UPDATE where the true stage count changed since the policy's last UPDATE,
+            :class:`~cogwam_rl.algos.exposure.samples.StageLabels`).
         checkpoint_every: iterations between checkpoints (the last one is always written).
     """
 
@@ -56,6 +63,7 @@ class ExposureAlgo:
     rho_schedule: str = "fixed"
     objective: ObjectiveConfig = field(default_factory=lambda: ObjectiveConfig(lambda_sem=1.0))
     train: str = "all"
+    decision_labels: str = "state"
     checkpoint_every: int = 2
 
 

@@ -1,4 +1,5 @@
-"""``plots/exposure.png``: beta, rho, closed-loop semantic accuracy, SSR and the losses per iteration."""
+"""``plots/exposure.png``: beta, rho, closed-loop semantic accuracy, SSR, agreement with the ``oracle`` gate
+and the losses per iteration."""
 
 from __future__ import annotations
 
@@ -20,11 +21,11 @@ def plot_exposure(rows: list[dict], path: Path) -> Path | None:
         return [p[0] for p in pts], [p[1] for p in pts]
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.4))
-    for key in ("beta", "rho", "onpolicy_share", "expert_executed"):
+    for key in ("beta", "rho", "onpolicy_share", "expert_executed", "late_share", "needless_share"):
         axes[0].plot(*series(key), label=key)
     axes[0].set_title("schedules and shares")
     axes[0].legend(fontsize=8)
-    for key in ("sem_acc", "ssr", "sr"):
+    for key in ("sem_acc", "ssr", "sr", "oracle_agree"):
         axes[1].plot(*series(key), label=key)
     axes[1].set_title("collected episodes (%)")
     axes[1].legend(fontsize=8)

@@ -12,8 +12,10 @@ observation keys                    (as the env)   ``("observation", "state")``,
 ``("cond", "predicted", *)``        ``[Lm]`` ...   the state the policy carried after its own decision
                                                    (= ``("cond", "true", *)`` for demonstrations)
 ``("prev", *)``                     ``[Lm]`` ...   ``S_{t-}``, the state the decision was taken from
-``("target", "decision")``          ``[]``         UPDATE / KEEP (on-policy: ``labels.relabel``)
-``("target", "valid")``             ``[]``         False on the first decision of an episode
+``("target", "decision")``          ``[]``         UPDATE / KEEP (on-policy: ``labels.relabel``, or the
+                                                   ``oracle`` gate's decision: :class:`StageLabels`)
+``("target", "valid")``             ``[]``         False on the first decision of an episode (and, with
+                                                   stage labels, before an env's first UPDATE is seen)
 ``("target", "generation")`` / len  ``[96]`` / []  ``Memory Add: ... Current Subtask: ...`` ids
 ``("vla_action", "chunk")``         ``[H, 12]``    demonstration chunk / the expert's relabelled chunk
 ``"action_is_pad"``                 ``[H]``        steps past the episode end
@@ -29,6 +31,7 @@ from tensordict import TensorDict, TensorDictBase
 
 from cogwam_rl import keys
 from cogwam_rl.dataset import GENERATION_LEN, BatchSpec, DemoDataset
+from cogwam_rl.envs.rewards import oracle_errors
 from cogwam_rl.labels import parse_memory_text, relabel
 from cogwam_rl.tokenizer import Tokenizer
 
@@ -59,8 +62,40 @@ def _text(tok: Tokenizer, ids: torch.Tensor, n: torch.Tensor) -> str:
     return tok.decode(ids[: int(n)].tolist())
 
 
-def onpolicy_samples(data: TensorDictBase, tokenizer: Tokenizer) -> TensorDict:
-    """Decision points of a collector batch (any batch shape) from an ``expert_relabel`` env."""
+class StageLabels:
+    """The ``oracle`` gate's decisions along the policy's own trajectories (``algo.decision_labels=stage``).
+
+    UPDATE where the sim's true stage count differs from the one at the policy's last UPDATE (the forced
+    first UPDATE of an episode included), KEEP elsewhere: the decision the ``oracle`` gate would take from
+    the state the policy carries, whatever the state's content (:func:`cogwam_rl.envs.rewards.oracle_errors`,
+    whose *needless* and *late* ticks are where the policy's decision departs from this label). The stage
+    count at each env's last UPDATE is carried from one collector batch to the next; it is unknown before
+    an env's first UPDATE is seen (after a resume), and those ticks are not valid labels.
+    """
+
+    def __init__(self) -> None:
+        self.stage_at_update: torch.Tensor | None = None
+
+    def __call__(self, data: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(labels, valid)``, ``[envs, T]`` int64 KEEP / UPDATE and bool, of a ``[envs, T]`` batch."""
+        if data.ndim != 2:
+            raise ValueError(f"stage labels need an [envs, time] collector batch, got {list(data.shape)}")
+        labels, valid = [], []
+        for t in range(data.shape[1]):
+            errors = oracle_errors(data[:, t], self.stage_at_update)
+            self.stage_at_update = errors.stage_at_update
+            labels.append(errors.needed.long())
+            valid.append(errors.known)
+        return torch.stack(labels, 1), torch.stack(valid, 1)
+
+
+def onpolicy_samples(
+    data: TensorDictBase, tokenizer: Tokenizer, oracle: tuple[torch.Tensor, torch.Tensor] | None = None
+) -> TensorDict:
+    """Decision points of a collector batch (any batch shape) from an ``expert_relabel`` env. The decision
+    targets are :func:`cogwam_rl.labels.relabel`'s (UPDATE where the carried state differs from the true
+    one) or, given ``oracle`` (:class:`StageLabels`' ``(labels, valid)`` of this batch), the ``oracle``
+    gate's; the generation target is always ``relabel``'s text."""
     flat = data.reshape(-1)
     n = flat.numel()
     out = TensorDict({}, batch_size=[n])
@@ -82,8 +117,11 @@ def onpolicy_samples(data: TensorDictBase, tokenizer: Tokenizer) -> TensorDict:
         )
         ids, length = tokenizer.encode_padded(text, GENERATION_LEN)
         decision[i], gen[i], gen_len[i] = d, torch.as_tensor(ids), length
+    valid = flat.get(keys.N_DECISIONS) > 0
+    if oracle is not None:
+        decision, valid = oracle[0].reshape(-1), valid & oracle[1].reshape(-1)
     out.set(("target", "decision"), decision)
-    out.set(("target", "valid"), flat.get(keys.N_DECISIONS) > 0)
+    out.set(("target", "valid"), valid)
     out.set(("target", "generation"), gen)
     out.set(("target", "generation_len"), gen_len)
     out.set(keys.ACTION, flat.get(keys.EXPERT_CHUNK).clone())

@@ -13,10 +13,15 @@ Data flow of one iteration ``k``:
    from it and the rest from demonstrations converted to the same schema. The action (and world) branch
    is conditioned on the visited, predicted state on a ``rho_k`` share of the on-policy rows (the true state
    elsewhere); the semantic head is trained on ``S_{t-}`` with the true labels. Loss: the imitation
-   objective of ``cogwam-rl pretrain``.
+   objective of ``cogwam-rl pretrain`` (``algo.train=decision``: the decision cross-entropy alone).
+
+The on-policy decision targets are ``algo.decision_labels``: ``state`` (UPDATE where the carried state is
+not the true one) or ``stage`` (the ``oracle`` gate's decision from the policy's own history,
+:class:`~.samples.StageLabels`); ``algo.train`` picks the parameters that learn (:func:`trained_parameters`).
 
 Logged per iteration: beta, rho, closed-loop semantic accuracy and SR / SSR of the collected episodes,
-the share of expert-executed steps, the on-policy share of the training rows, the losses.
+the gate's agreement with the ``oracle`` gate's decisions, the share of expert-executed steps, the
+on-policy share of the training rows, the losses.
 ``out/checkpoint`` loads with ``load_policy`` (gate ``event``); ``resume=true`` continues from it (model,
 optimizer, iteration and the on-policy buffer, stored beside it).
 """
@@ -42,15 +47,16 @@ from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 from cogwam_rl.semantic_state import subtask_matches
 
-from ..bc.objective import total_loss, trim_padding
+from ..bc.objective import decision_loss, total_loss, trim_padding
 from ..finetune_config import check_common, check_resumable, fixed_settings
 from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
 from .config import ExposureConfig
-from .samples import MixedReplay, offline_samples, onpolicy_samples, training_views
+from .samples import MixedReplay, StageLabels, offline_samples, onpolicy_samples, training_views
 from .schedules import BETA_KINDS, RHO_KINDS, beta_at, rho_for
 
 TRAINER = "exposure_trainer"
-TRAIN_KINDS = ("all", "semantic")
+TRAIN_KINDS = ("all", "semantic", "decision")
+LABEL_KINDS = ("state", "stage")
 SEMANTIC_PATH = ("sem_encoder.", "sem_planner.")
 """The parameter prefixes ``algo.train=semantic`` trains (a ``separate_semantic`` model's semantic path)."""
 
@@ -62,8 +68,9 @@ def _check_train(train: str) -> None:
 
 def trained_parameters(model, train: str) -> list[torch.nn.Parameter]:
     """The parameters ``algo.train`` names: ``all`` = every trainable parameter but the frozen teacher's,
-    ``semantic`` = :data:`SEMANTIC_PATH` (``requires_grad`` switched off elsewhere; ``separate_semantic``
-    models only: otherwise the semantic path is the action path too)."""
+    ``semantic`` = :data:`SEMANTIC_PATH` (``separate_semantic`` models only: otherwise the semantic path is
+    the action path too), ``decision`` = the decision head of the planner the gate reads (any model: the
+    head feeds nothing else); ``requires_grad`` is switched off elsewhere."""
     _check_train(train)
     if train == "semantic":
         if not model.cfg.separate_semantic:
@@ -73,12 +80,19 @@ def trained_parameters(model, train: str) -> list[torch.nn.Parameter]:
             )
         for name, p in model.named_parameters():
             p.requires_grad_(name.startswith(SEMANTIC_PATH))
+    elif train == "decision":
+        head = {id(p) for p in model.semantic_planner.decision_head.parameters()}
+        for p in model.parameters():
+            p.requires_grad_(id(p) in head)
     return [p for n, p in model.named_parameters() if p.requires_grad and not n.startswith("teacher.")]
 
 
-def collection_stats(data) -> dict:
+def collection_stats(data, oracle: tuple[torch.Tensor, torch.Tensor] | None = None) -> dict:
     """Closed-loop semantic accuracy (the subtask after the decision equals the true one, per replanning
-    step, in percent), the expert-executed share, and SR / SSR of the episodes that ended."""
+    step, in percent), the expert-executed share, the UPDATE share, SR / SSR of the episodes that ended and,
+    given ``oracle`` (:class:`~.samples.StageLabels`' ``(labels, valid)`` of the batch), the share of the
+    later decisions equal to the ``oracle`` gate's (``oracle_agree``, percent), its UPDATE share, and the
+    shares of late KEEPs and needless UPDATEs against it (:func:`cogwam_rl.envs.rewards.oracle_errors`)."""
     same = subtask_matches(
         data.get(("next", *keys.SEM_SUBTASK)),
         data.get(("next", *keys.SEM_SUBTASK_LEN)),
@@ -92,6 +106,14 @@ def collection_stats(data) -> dict:
         "update_share": float(data.get(keys.GATE_DECISION).float().mean()),
         "episodes": int(done.sum()),
     }
+    if oracle is not None:
+        valid = oracle[1] & (data.get(keys.N_DECISIONS) > 0)
+        if valid.any():
+            labels, taken = oracle[0][valid], data.get(keys.GATE_DECISION)[valid]
+            out["oracle_agree"] = 100.0 * float((taken == labels).float().mean())
+            out["oracle_update_share"] = float(labels.float().mean())
+            out["late_share"] = float(((taken == keys.KEEP) & (labels == keys.UPDATE)).float().mean())
+            out["needless_share"] = float(((taken == keys.UPDATE) & (labels == keys.KEEP)).float().mean())
     if done.any():
         nxt = data.get("next")[done]
         out["sr"] = 100.0 * float(nxt.get(keys.STAGE_SUCCESS).float().mean())
@@ -122,6 +144,9 @@ def _check(cfg: ExposureConfig) -> None:
     if a.rho_schedule not in RHO_KINDS:
         raise ValueError(f"unknown algo.rho_schedule {a.rho_schedule!r}; valid: {', '.join(RHO_KINDS)}")
     _check_train(a.train)
+    if a.decision_labels not in LABEL_KINDS:
+        valid = ", ".join(LABEL_KINDS)
+        raise ValueError(f"unknown algo.decision_labels {a.decision_labels!r}; valid: {valid}")
     for name in ("iterations", "num_envs", "updates", "batch_size", "buffer_size", "offline_samples"):
         if getattr(a, name) < 1:
             raise ValueError(f"algo.{name} must be >= 1, got {getattr(a, name)}")
@@ -218,6 +243,7 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
     bar = progress_bar(progress, a.iterations, "finetune exposure", initial=start)
     t0 = time.perf_counter()
     it = start
+    stage_labels = StageLabels()
     try:
         for data in collector:
             beta = _beta(cfg, it, last)
@@ -231,8 +257,10 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
                 sem_acc=last.get("sem_acc"),
             )
             it += 1
-            stats = collection_stats(data)
-            buffer.extend(onpolicy_samples(data, policy.tokenizer))
+            oracle = stage_labels(data)
+            stats = collection_stats(data, oracle)
+            labels = oracle if a.decision_labels == "stage" else None
+            buffer.extend(onpolicy_samples(data, policy.tokenizer, labels))
             losses = _train(policy, buffer, opt, params, a, rho, generator)
             row = {
                 "iteration": it,
@@ -256,7 +284,7 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
                     beta=f"{beta:.2f}",
                     rho=f"{rho:.2f}",
                     sem=f"{stats['sem_acc']:.0f}",
-                    act=f"{losses['action']:.3f}",
+                    loss=f"{losses['total']:.3f}",
                 )
     finally:
         collector.shutdown()
@@ -288,14 +316,19 @@ def _beta(cfg: ExposureConfig, k: int, last: dict) -> float:
 
 def _train(policy, buffer: MixedReplay, opt, params, a, rho: float, generator) -> dict:
     model = policy.model
-    model.train()
+    head_only = a.train == "decision"  # the head reads the features inference computes: no dropout
+    model.train(not head_only)
     model.teacher.eval()
     sums: dict[str, float] = {}
     objective = replace(a.objective)
     for _ in range(a.updates):
         batch = buffer.sample(a.batch_size)
         phys, sem, exposed = training_views(batch, rho, generator)
-        loss, parts = total_loss(model, trim_padding(phys), trim_padding(sem), objective, generator)
+        if head_only:
+            loss = decision_loss(model, trim_padding(sem))
+            parts = {"decision": float(loss.detach()), "total": float(loss.detach())}
+        else:
+            loss, parts = total_loss(model, trim_padding(phys), trim_padding(sem), objective, generator)
         opt.zero_grad()
         loss.backward()
         torch.nn.utils.clip_grad_norm_(params, a.clip_norm)

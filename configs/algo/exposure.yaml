@@ -28,5 +28,6 @@ objective:
   lambda_world: 1.0
   lambda_sem: 1.0
   gen_on_keep: 0.25
-train: all                  # all | semantic (only sem_encoder + sem_planner; needs separate_semantic)
+train: all                  # all | semantic (sem_encoder + sem_planner; separate_semantic) | decision (head)
+decision_labels: state      # state (UPDATE where the carried state is wrong) | stage (the oracle gate's)
 checkpoint_every: 2
