@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# DAgger for the semantic path with the `oracle` gate's labels on the 6000-step seed-1 CogWAM checkpoint:
+# exposure_semantic.sh's run (algo.train=semantic: sem_encoder + sem_planner, the gate and the states it
+# writes; the action stream as pretrained) with algo.decision_labels=stage, so that a decision is labelled
+# UPDATE only where the sim's true stage count differs from the one at the policy's last UPDATE (where the
+# state labels asked again at every step after a wrong state was written back: 28-31 regenerations an
+# episode). The generation target is still the true state. The decision head alone on the same labels
+# (exposure_decision.sh) changed no outcome. 16 iterations x 360 replanning steps of 10 fill_box envs, beta 0,
+# noise 0, 2 threads, alone. Then its gate on both seed sets, 1 core each, side by side.
+set -euo pipefail
+S=results/fill_box_tiny_v3_s6000_seed1; P=runs/exposure_sem_stage_fill_box_s6000_seed1; N=exposure_sem_stage
+D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_tiny_v3_no_state/commands.sh
+cogwam-rl --no-progress finetune algo=exposure checkpoint=$S/sep tasks=[fill_box] algo.train=semantic \
+  algo.decision_labels=stage \
+  algo.data=[$D] algo.beta=0 algo.beta_end=0 algo.iterations=16 noise_scale=0 threads=2 out=$P
+E="tasks=[fill_box] episodes=50 workers=1 threads=1 cache=runs/eval_cache noise_scale=0"
+for first in 0 50; do
+  cogwam-rl --no-progress evaluate checkpoint=$P/checkpoint gate=event $E seed=$first out=$S/eval_noise0_seed$first/$N &
+done
+wait
+mkdir -p $S/$N/checkpoint
+for first in 0 50; do
+  R=$S/eval_noise0_seed$first
+  cogwam-rl compare evals=[$R/event,$R/$N,$R/oracle,$R/oracle_state,$R/no_state] \
+    names=[event,$N,oracle,oracle_state,no_state] baseline=event out=$S/$N/vs_event_seed${first}_noise0.md
+  cogwam-rl compare evals=[$R/no_state,$R/$N] names=[no_state,$N] baseline=no_state \
+    out=$S/$N/vs_no_state_seed${first}_noise0.md
+done
+cp $P/checkpoint/* $S/$N/checkpoint/
+cp $P/{config.yaml,summary.json,history.jsonl} $S/$N/ && cp $P/plots/exposure.png $S/$N/
