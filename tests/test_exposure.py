@@ -228,27 +228,23 @@ def demos(tmp_path_factory) -> Path:
     return out
 
 
-def test_exposure_run_writes_a_loadable_checkpoint_and_logs(pretrained, demos, tmp_path):
-    algo = ExposureAlgo(
-        iterations=2,
-        num_envs=2,
-        frames_per_batch=8,
-        updates=2,
-        batch_size=4,
-        offline_samples=16,
-        buffer_size=64,
-        data=[str(demos)],
-        beta=0.5,
-        checkpoint_every=1,
-    )
-    cfg = ExposureConfig(
-        checkpoint=str(pretrained),
+def _tiny_run(checkpoint: Path, demos: Path, out: Path, **algo) -> ExposureConfig:
+    """A run of a few replanning steps of two envs on ``demos`` (``algo``: ExposureAlgo overrides)."""
+    small = dict(iterations=1, num_envs=2, frames_per_batch=8, updates=2, batch_size=4, offline_samples=16)
+    small |= dict(buffer_size=64, data=[str(demos)])
+    return ExposureConfig(
+        checkpoint=str(checkpoint),
         tasks=[TASK],
         max_steps=SHORT,
-        out=str(tmp_path / "x"),
+        out=str(out),
         threads=1,
-        algo=algo,
+        algo=ExposureAlgo(**(small | algo)),
     )
+
+
+def test_exposure_run_writes_a_loadable_checkpoint_and_logs(pretrained, demos, tmp_path):
+    cfg = _tiny_run(pretrained, demos, tmp_path / "x", iterations=2, beta=0.5, checkpoint_every=1)
+    algo = cfg.algo
     before = load_policy(pretrained).model.state_dict()
     result = finetune(cfg, progress=False)
     out = tmp_path / "x"
@@ -278,18 +274,9 @@ def test_semantic_only_exposure_trains_the_semantic_path_alone(demos, tmp_path):
     path = tmp_path / "pre"
     env = make_torchrl_env(TASK)
     save_policy(make_policy(env, "tiny", gate="event", separate_semantic=True), path / "checkpoint")
-    algo = dict(iterations=1, num_envs=2, frames_per_batch=8, updates=2, batch_size=4, offline_samples=16)
-    algo |= dict(buffer_size=64, data=[str(demos)], beta=0.0, train="semantic")
 
     def cfg(checkpoint, **over):
-        return ExposureConfig(
-            checkpoint=str(checkpoint),
-            tasks=[TASK],
-            max_steps=SHORT,
-            out=str(tmp_path / "x"),
-            threads=1,
-            algo=ExposureAlgo(**(algo | over)),
-        )
+        return _tiny_run(checkpoint, demos, tmp_path / "x", **({"beta": 0.0, "train": "semantic"} | over))
 
     before = load_policy(path).model.state_dict()
     finetune(cfg(path), progress=False)
@@ -310,22 +297,8 @@ def test_semantic_only_exposure_trains_the_semantic_path_alone(demos, tmp_path):
 def test_decision_only_exposure_trains_the_decision_head_alone_on_stage_labels(demos, tmp_path):
     path = tmp_path / "pre"
     save_policy(make_policy(make_torchrl_env(TASK), "tiny", gate="event"), path / "checkpoint")
-    algo = ExposureAlgo(
-        iterations=1,
-        num_envs=2,
-        frames_per_batch=8,
-        updates=3,
-        batch_size=4,
-        offline_samples=16,
-        buffer_size=64,
-        data=[str(demos)],
-        beta=0.0,
-        lr=1e-2,
-        train="decision",
-        decision_labels="stage",
-    )
-    cfg = ExposureConfig(
-        checkpoint=str(path), tasks=[TASK], max_steps=SHORT, out=str(tmp_path / "x"), threads=1, algo=algo
+    cfg = _tiny_run(
+        path, demos, tmp_path / "x", updates=3, beta=0.0, lr=1e-2, train="decision", decision_labels="stage"
     )
     before = load_policy(path).model.state_dict()
     result = finetune(cfg, progress=False)

@@ -13,18 +13,4 @@ D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_t
 cogwam-rl --no-progress finetune algo=exposure checkpoint=$S/sep tasks=[fill_box] algo.train=semantic \
   algo.decision_labels=stage \
   algo.data=[$D] algo.beta=0 algo.beta_end=0 algo.iterations=16 noise_scale=0 threads=2 out=$P
-E="tasks=[fill_box] episodes=50 workers=1 threads=1 cache=runs/eval_cache noise_scale=0"
-for first in 0 50; do
-  cogwam-rl --no-progress evaluate checkpoint=$P/checkpoint gate=event $E seed=$first out=$S/eval_noise0_seed$first/$N &
-done
-wait
-mkdir -p $S/$N/checkpoint
-for first in 0 50; do
-  R=$S/eval_noise0_seed$first
-  cogwam-rl compare evals=[$R/event,$R/$N,$R/oracle,$R/oracle_state,$R/no_state] \
-    names=[event,$N,oracle,oracle_state,no_state] baseline=event out=$S/$N/vs_event_seed${first}_noise0.md
-  cogwam-rl compare evals=[$R/no_state,$R/$N] names=[no_state,$N] baseline=no_state \
-    out=$S/$N/vs_no_state_seed${first}_noise0.md
-done
-cp $P/checkpoint/* $S/$N/checkpoint/
-cp $P/{config.yaml,summary.json,history.jsonl} $S/$N/ && cp $P/plots/exposure.png $S/$N/
+bash $S/eval_exposure.sh $P $N
