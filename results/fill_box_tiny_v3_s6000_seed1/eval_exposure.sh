@@ -2,10 +2,11 @@
 # What every exposure_*.sh here runs after its fine-tuning: the fine-tuned gate (`event`) on both seed sets
 # (1 core each, side by side), compared against this checkpoint's event / oracle / true-state / no-state
 # evaluations, and the run's checkpoint, config, history and plot copied here.
-#     bash results/fill_box_tiny_v3_s6000_seed1/eval_exposure.sh RUN_DIR NAME
+#     bash results/fill_box_tiny_v3_s6000_seed1/eval_exposure.sh FOLDER RUN_DIR NAME
+# FOLDER: results/fill_box_tiny_v3_s6000_seed<t>, the pretrained checkpoint's folder.
 set -euo pipefail
-[ $# -eq 2 ] || { echo "usage: $0 RUN_DIR NAME" >&2; exit 2; }
-S=results/fill_box_tiny_v3_s6000_seed1; P=$1; N=$2
+[ $# -eq 3 ] || { echo "usage: $0 FOLDER RUN_DIR NAME" >&2; exit 2; }
+S=$1; P=$2; N=$3
 E="tasks=[fill_box] episodes=50 workers=1 threads=1 cache=runs/eval_cache noise_scale=0"
 for first in 0 50; do
   cogwam-rl --no-progress evaluate checkpoint=$P/checkpoint gate=event $E seed=$first out=$S/eval_noise0_seed$first/$N &

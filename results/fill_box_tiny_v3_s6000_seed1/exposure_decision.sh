@@ -16,4 +16,4 @@ D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_t
 cogwam-rl --no-progress finetune algo=exposure checkpoint=$S/sep tasks=[fill_box] algo.train=decision \
   algo.decision_labels=stage algo.lr=1e-3 algo.updates=100 algo.batch_size=64 \
   algo.data=[$D] algo.beta=0 algo.beta_end=0 algo.iterations=16 noise_scale=0 threads=2 out=$P
-bash $S/eval_exposure.sh $P $N
+bash results/fill_box_tiny_v3_s6000_seed1/eval_exposure.sh $S $P $N
