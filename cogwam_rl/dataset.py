@@ -191,6 +191,7 @@ class DemoDataset:
         self.tasks = sorted(set(frame_tasks[keep].tolist()))
         self.frame_tasks = frame_tasks[keep]
         self._frame_weight: torch.Tensor | None = None  # set_task_weights; None = uniform over frames
+        self._semantic_weighted = True  # set_task_weights(semantic=False): the semantic batch uniform
         labels, valid = frame_decision_labels(td, offset)  # on whole episodes, before selecting
         self.td = td[torch.from_numpy(keep)]
         self.labels, self.valid = labels[torch.from_numpy(keep)], valid[torch.from_numpy(keep)]
@@ -269,9 +270,10 @@ class DemoDataset:
             )
 
     # -- task weights --------------------------------------------------------------------------------
-    def set_task_weights(self, weights: dict[str, float] | None) -> dict[str, float]:
+    def set_task_weights(self, weights: dict[str, float] | None, semantic: bool = True) -> dict[str, float]:
         """Draws each frame of task ``t`` with relative weight ``weights[t]`` (1 for a task not named) in
-        both streams: the physical batch and every pool of the semantic batch. ``None`` or ``{}`` restores
+        the physical batch and, with ``semantic`` (default), in every pool of the semantic batch too
+        (``semantic=False``: the semantic batch keeps its uniform draws). ``None`` or ``{}`` restores
         uniform draws over frames (and the exact random stream of a dataset without weights).
 
         Returns:
@@ -281,6 +283,7 @@ class DemoDataset:
             ValueError: a task the dataset does not hold, a negative or non-finite weight, every frame at
             weight 0, or a semantic pool left with no frame of positive weight.
         """
+        self._semantic_weighted = bool(semantic)
         weights = dict(weights or {})
         unknown = sorted(set(weights) - set(self.tasks))
         if unknown:
@@ -294,7 +297,7 @@ class DemoDataset:
             per_frame = np.array([float(weights.get(t, 1.0)) for t in self.frame_tasks])
             if per_frame.sum() <= 0:
                 raise ValueError(f"task_weights {weights} leave no frame to draw")
-            for name, pool in self.pools.items():
+            for name, pool in self.pools.items() if semantic else ():
                 if len(pool) and per_frame[pool.numpy()].sum() <= 0:
                     raise ValueError(f"task_weights {weights} leave the {name} pool with no frame to draw")
             self._frame_weight = torch.from_numpy(per_frame)
@@ -307,10 +310,12 @@ class DemoDataset:
         total = sum(mass.values())
         return {t: m / total for t, m in mass.items()}
 
-    def _draw(self, candidates: torch.Tensor | None, count: int, generator) -> torch.Tensor:
+    def _draw(
+        self, candidates: torch.Tensor | None, count: int, generator, semantic: bool = False
+    ) -> torch.Tensor:
         """``count`` frame indices drawn with replacement from ``candidates`` (None = every frame),
-        uniformly or by the task weights."""
-        if self._frame_weight is None:
+        uniformly or by the task weights (for the semantic batch, ``semantic``, only if they apply to it)."""
+        if self._frame_weight is None or (semantic and not self._semantic_weighted):
             n = len(self.td) if candidates is None else len(candidates)
             pick = torch.randint(n, (count,), generator=generator)
         elif count == 0:
@@ -425,7 +430,7 @@ class DemoDataset:
             pool = self.pools[name]
             if count and len(pool) == 0:
                 raise ValueError(f"{self.path}: the {name} pool is empty")
-            pick = self._draw(pool, count, generator)
+            pick = self._draw(pool, count, generator, semantic=True)
             chosen.append(pick)
             pool_ids.append(torch.full((count,), p))
         out = self.semantic_at(torch.cat(chosen))

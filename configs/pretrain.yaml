@@ -7,6 +7,7 @@ name: pretrain
 data: []                # dataset folders; empty = generate demo_episodes per task and variant
 tasks: []               # empty = every task of the data (all tasks when generating)
 task_weights: {}        # {task: weight} per frame in both batches, unnamed tasks 1, e.g. {fill_box: 2}
+task_weights_semantic: true   # false: the weights apply to the physical batch only
 variants: [std]
 demo_episodes: 100
 demo_noise: 0.1        # DART: executed actions get this noise, the expert's clean action is recorded

@@ -95,6 +95,14 @@ def test_task_weights_draw_frames_by_task_and_without_weights_keep_the_uniform_s
     assert sem.batch_size[0] == 48  # every pool still has frames to draw
     chosen = torch.cat([ds._draw(ds.pools[p], 64, gen) for p in ds.pools])
     assert set(ds.frame_tasks[chosen.numpy()]) == {"handover"}
+    # semantic=False: the physical batch weighted, the semantic pools drawn as without weights
+    ds.set_task_weights({"sequence_press": 0.0}, semantic=False)
+    assert set(ds.frame_tasks[ds.physical_batch(256, generator=gen)["index"].numpy()]) == {"handover"}
+    pool = ds.pools["update"]
+    kept = ds._draw(pool, 64, torch.Generator().manual_seed(2), semantic=True)
+    assert "sequence_press" in set(ds.frame_tasks[kept.numpy()])
+    ds.set_task_weights({})
+    assert torch.equal(kept, ds._draw(pool, 64, torch.Generator().manual_seed(2), semantic=True))
     # {} restores the uniform stream
     ds.set_task_weights({})
     again = ds.physical_batch(8, generator=torch.Generator().manual_seed(5))["index"]

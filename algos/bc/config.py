@@ -51,6 +51,8 @@ class PretrainConfig:
     task_weights: relative draw weight of each frame of a task in both batches, ``{task: weight}`` (a task
         not named: 1; ``{}``: uniform over frames, each task's share its share of the frames), e.g.
         ``task_weights={fill_box:2}`` draws fill_box's frames twice as often as the others'.
+    task_weights_semantic: the task weights apply to the semantic batch too (default); ``false``: to the
+        physical batch only (the action and world losses), the semantic batch drawing uniformly.
     variants / demo_episodes / demo_noise: what to generate when ``data`` is empty (``demo_noise``: DART
         noise on the executed action, the clean expert action is recorded).
     model: the model group (``model=small``, ``model.semantic=false``, ...).
@@ -82,6 +84,7 @@ class PretrainConfig:
     data: list[str] = field(default_factory=list)
     tasks: list[str] = field(default_factory=list)
     task_weights: dict[str, float] = field(default_factory=dict)
+    task_weights_semantic: bool = True
     variants: list[str] = field(default_factory=lambda: ["std"])
     demo_episodes: int = 100
     demo_noise: float = 0.1

@@ -203,11 +203,11 @@ def check_same_config(folder: Path, cfg: PretrainConfig) -> None:
 
 def _check_resumable(saved: dict, cfg: PretrainConfig, folder: Path) -> None:
     now = asdict(cfg)
-    fixed = ("model", "data", "tasks", "task_weights", "batch_size", "semantic_counts", "steps", "seed")
-    fixed += ("objective", "rho")
+    fixed = ("model", "data", "tasks", "task_weights", "task_weights_semantic", "batch_size")
+    fixed += ("semantic_counts", "steps", "seed", "objective", "rho")
     if isinstance(saved.get("model"), dict):  # a model field the run predates counts as its default
         saved = {**saved, "model": {**asdict(ModelConfig()), **saved["model"]}}
-    saved = {"task_weights": {}, **saved}  # runs from before task weights drew uniformly
+    saved = {"task_weights": {}, "task_weights_semantic": True, **saved}  # runs from before these options
     diff = [k for k in fixed if json.loads(json.dumps(now[k])) != saved.get(k)]
     if diff:
         detail = "; ".join(f"{k}: checkpoint {saved.get(k)!r} vs now {now[k]!r}" for k in diff)
@@ -234,7 +234,7 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
         raise ValueError(f"{out} already holds a run; pass resume=true to continue it or choose another out=")
     device = resolve_device(cfg.device)
     train_ds, val_ds, folders = load_data(cfg, progress)
-    shares = train_ds.set_task_weights(cfg.task_weights)  # checked before anything is built
+    shares = train_ds.set_task_weights(cfg.task_weights, cfg.task_weights_semantic)  # checked before building
     model = build_model(cfg, train_ds).to(device)
     opt = make_optimizer(model, cfg)
     g = torch.Generator().manual_seed(cfg.seed)
@@ -265,6 +265,7 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
         print(
             f"pretrain: task weights {cfg.task_weights}: physical batch shares "
             + ", ".join(f"{t} {v:.2f}" for t, v in shares.items())
+            + ("" if cfg.task_weights_semantic else "; the semantic batch uniform over frames")
         )
     n_params = model.num_parameters()
     print(
