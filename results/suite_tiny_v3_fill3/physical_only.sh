@@ -22,3 +22,5 @@ for first in 0 50; do
   cogwam-rl compare evals=[$R/no_state,$R/event,$R/phys_event] names=[no_state,fill3,fill3_physical_only] \
     baseline=no_state out=$S/physical_only_vs_no_state_seed${first}_noise0.md
 done
+# then, because the run lost under `event` on every task: its action stream with the true state (112 s)
+cogwam-rl --no-progress evaluate checkpoint=$C gate=oracle_state $E out=$S/eval_noise0_seed0/phys_oracle_state
