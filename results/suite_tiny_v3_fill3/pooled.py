@@ -1,0 +1,90 @@
+"""The `fill_box`-weighted suite recipe (`task_weights={fill_box:3}`) over its training seeds, per task:
+CogWAM `event` against the no-state model trained with the same weights (seeds 0-99), and against the
+unweighted run of the same training seed (seeds 0-49), each training seed alone and pooled.
+
+    python results/suite_tiny_v3_fill3/pooled.py OUT.md [TRAINING_SEED ...]     # 0 1 2 if none
+
+Reads results/suite_tiny_v3_fill3/eval_noise0_seed{0,50}/{event (seed 0), seed<t>_event, no_state} and
+results/suite_tiny_v3_sep_seed<t>/eval_noise0/event (`commands.sh`, `SEED=<t> bash seed.sh`). One no-state
+model serves every training seed, so the pooled no-state pairs repeat its episodes. Intervals: the paired
+bootstrap (`paired_difference`) over the episode pairs, the training seed in the episode key; they cover
+the evaluation seeds, not another training seed.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from cogwam_rl.algos.eval.compare_runs import load_evaluation
+from cogwam_rl.algos.eval.metrics import paired_difference
+from cogwam_rl.algos.eval.report import format_difference
+
+S = Path("results/suite_tiny_v3_fill3")
+TASKS = ("drawer", "fill_box", "handover", "sequence_press", "stack")
+
+
+def _weighted(t: int, first: int) -> Path:
+    return S / f"eval_noise0_seed{first}" / ("event" if t == 0 else f"seed{t}_event")
+
+
+def _episodes(path: Path, t: int) -> list[dict]:
+    if not path.is_dir():
+        raise SystemExit(f"missing evaluation {path} (run commands.sh, or SEED={t} bash {S}/seed.sh)")
+    records = load_evaluation(str(path))["episodes"]
+    return [r | {"variant": f"{r['variant']}/train{t}"} for r in records]
+
+
+def _sr(records: list[dict]) -> float:
+    return 100.0 * sum(bool(r["success"]) for r in records) / len(records)
+
+
+def _cell(a: list[dict], b: list[dict]) -> str:
+    d = paired_difference(a, b)
+    return f"{_sr(a):.1f} ({format_difference(d)})"
+
+
+def _table(title: str, pairs: dict[str, tuple[list[dict], list[dict]]], baseline: str) -> str:
+    lines = [
+        f"**{title}**: SR of the weighted run, its paired difference to {baseline} [95% CI]",
+        "",
+        "| training seed | " + " | ".join(TASKS) + " | mean |",
+        "|---|" + "---|" * (len(TASKS) + 1),
+    ]
+    for name, (a, b) in pairs.items():
+        cells = [_cell([r for r in a if r["task"] == k], [r for r in b if r["task"] == k]) for k in TASKS]
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {_cell(a, b)} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(out: Path, seeds: list[int]) -> None:
+    vs_none, vs_unweighted = {}, {}
+    for t in seeds:
+        vs_none[str(t)] = (
+            [r for f in (0, 50) for r in _episodes(_weighted(t, f), t)],
+            [r for f in (0, 50) for r in _episodes(S / f"eval_noise0_seed{f}" / "no_state", t)],
+        )
+        unweighted = Path(f"results/suite_tiny_v3_sep_seed{t}/eval_noise0/event")
+        vs_unweighted[str(t)] = (_episodes(_weighted(t, 0), t), _episodes(unweighted, t))
+    if len(seeds) > 1:
+        for pairs in (vs_none, vs_unweighted):
+            pairs["pooled " + ", ".join(map(str, seeds))] = tuple(
+                [r for t in seeds for r in pairs[str(t)][i]] for i in (0, 1)
+            )
+    none = "`fill_box` x3 `event` - no-state `fill_box` x3, seeds 0-99"
+    unweighted = "`fill_box` x3 `event` - unweighted `event`, seeds 0-49"
+    text = "\n".join(
+        [_table(none, vs_none, "the no-state model"), _table(unweighted, vs_unweighted, "the unweighted run")]
+    )
+    out.write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        raise SystemExit(__doc__)
+    try:
+        training_seeds = [int(a) for a in sys.argv[2:]] or [0, 1, 2]
+    except ValueError:
+        raise SystemExit(f"training seeds must be integers, got {sys.argv[2:]}\n{__doc__}") from None
+    main(Path(sys.argv[1]), training_seeds)
