@@ -16,9 +16,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from cogwam_rl.algos.eval.compare_runs import load_evaluation
 from cogwam_rl.algos.eval.metrics import paired_difference
 from cogwam_rl.algos.eval.report import format_difference
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "fill_box_tiny_v3_seed2"))
+from pooled_training_seeds import _sr, episodes  # noqa: E402
 
 S = Path("results/suite_tiny_v3_fill3")
 TASKS = ("drawer", "fill_box", "handover", "sequence_press", "stack")
@@ -31,12 +33,7 @@ def _weighted(t: int, first: int) -> Path:
 def _episodes(path: Path, t: int) -> list[dict]:
     if not path.is_dir():
         raise SystemExit(f"missing evaluation {path} (run commands.sh, or SEED={t} bash {S}/seed.sh)")
-    records = load_evaluation(str(path))["episodes"]
-    return [r | {"variant": f"{r['variant']}/train{t}"} for r in records]
-
-
-def _sr(records: list[dict]) -> float:
-    return 100.0 * sum(bool(r["success"]) for r in records) / len(records)
+    return episodes(str(path), t)
 
 
 def _cell(a: list[dict], b: list[dict]) -> str:
