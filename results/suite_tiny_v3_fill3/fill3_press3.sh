@@ -4,7 +4,7 @@
 # Why: over training seeds 0-2 the fill_box weights gain fill_box +20.0 [+12, +28] over the unweighted runs
 # and lose sequence_press -36.0 [-44, -29] (pooled_training_seeds.md), sequence_press's share of the batches
 # falling from about 0.19 to 0.12: does weighting it back keep both? No no-state model of its own (its
-# fill_box and sequence_press are 16-22 and 0-6 with and without the fill_box weights): against the
+# fill_box and sequence_press are 16-22 and 0-6 with and without the fill_box weights; press3_no_state.sh adds one): against the
 # fill_box-weighted one, on the same evaluation seeds. The machine to itself (2 threads).
 set -euo pipefail
 D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_tiny_v3_no_state/commands.sh
