@@ -103,8 +103,7 @@ def test_task_weights_draw_frames_by_task_and_without_weights_keep_the_uniform_s
     assert "sequence_press" in set(ds.frame_tasks[kept.numpy()])
     ds.set_task_weights({})
     assert torch.equal(kept, ds._draw(pool, 64, torch.Generator().manual_seed(2), semantic=True))
-    # {} restores the uniform stream
-    ds.set_task_weights({})
+    # {} (set just above) restores the uniform stream
     again = ds.physical_batch(8, generator=torch.Generator().manual_seed(5))["index"]
     assert torch.equal(again, uniform)
     for bad, match in (
