@@ -125,11 +125,12 @@ class StateEncoder(_Encoder):
     With ``cfg.relative_slots`` the slot MLP also reads :func:`relative_slot_features`: where the object
     is from each gripper, which a grasp needs to centimetre precision and which attention between an arm
     token and a slot token can only reconstruct as a difference of two normalised, embedded positions.
+    ``relative_input=False`` feeds zeros there instead (same parameters; ``ModelConfig.sem_relative_slots``).
     """
 
-    def __init__(self, cfg: ModelConfig, layout: StateLayoutSpec):
+    def __init__(self, cfg: ModelConfig, layout: StateLayoutSpec, relative_input: bool = True):
         super().__init__()
-        self.cfg, self.layout = cfg, layout
+        self.cfg, self.layout, self.relative_input = cfg, layout, relative_input
         d = cfg.d_model
         self.arm_mlp = _mlp(layout.proprio_per_arm, d)
         rel = 6 * layout.n_arms if cfg.relative_slots else 0
@@ -172,7 +173,8 @@ class StateEncoder(_Encoder):
         z = ((state.float() - self.state_mean) / self.state_std).clamp(-Z_CLIP, Z_CLIP)
         arms, slots, _ = split_state(z, self.layout)
         if self.cfg.relative_slots:
-            slots = torch.cat([slots, relative_slot_features(state, self.layout)], dim=-1)
+            rel = relative_slot_features(state, self.layout)
+            slots = torch.cat([slots, rel if self.relative_input else torch.zeros_like(rel)], dim=-1)
         arm_tok = self.arm_mlp(arms) + self.arm_embed
         types = raw_slots[..., : self.layout.n_types].float()
         slot_tok = self.slot_mlp(slots) + types @ self.type_embed + self.slot_embed
@@ -247,6 +249,8 @@ class VisualEncoder(_Encoder):
         layout: state layout.
         cameras: camera names the image encoder expects; empty = state only.
         image_size: side of the square camera images.
+        relative_input: False = the state encoder reads zeros for the relative slot features
+            (:class:`StateEncoder`).
     """
 
     def __init__(
@@ -255,12 +259,13 @@ class VisualEncoder(_Encoder):
         layout: StateLayoutSpec,
         cameras: tuple[str, ...] = (),
         image_size: int = 64,
+        relative_input: bool = True,
     ):
         super().__init__()
         if len(set(cameras)) != len(cameras):
             raise ValueError(f"camera names must be unique, got {cameras}")
         self.cfg, self.layout, self.cameras, self.image_size = cfg, layout, tuple(cameras), image_size
-        self.state_encoder = StateEncoder(cfg, layout)
+        self.state_encoder = StateEncoder(cfg, layout, relative_input)
         self.image_encoder = ImageEncoder(cfg, image_size, len(cameras)) if cameras else None
 
     def num_tokens(self, state: bool = True, images: bool = True) -> int:

@@ -34,6 +34,11 @@ class ModelConfig:
         ``encoder`` / ``planner`` read the Semantic State as tokens for the WORLD / ACTION queries and
         train by the world and action losses only, so the semantic objective pulls nothing the action
         stream reads. Off in the presets (the paper shares one planner).
+    sem_relative_slots: with ``separate_semantic`` and ``relative_slots``, False gives the semantic path's
+        encoder zeros in place of the relative slot features, so that the gate and the state it writes
+        cannot read where each gripper is from each object (on ``sequence_press`` a planner that can names
+        the arm that moves first, right or wrong). The parameter shapes stay those of the True twin, so a
+        run differs from it only in what the semantic path reads. True (the default) = as before.
     decision_threshold: UPDATE when sigmoid-like P(UPDATE) >= threshold (the ``event`` gate).
     dropout: dropout everywhere (0 at these sizes).
     gen_on_keep: share of KEEP decision points whose generation target (``Memory Add: none.`` and the
@@ -68,6 +73,7 @@ class ModelConfig:
     shared_query: bool = False
     relative_slots: bool = False
     separate_semantic: bool = False
+    sem_relative_slots: bool = True
     decision_threshold: float = 0.5
     dropout: float = 0.0
     teacher_path: str = ""

@@ -74,10 +74,17 @@ class CogWAMModel(nn.Module):
         self.cfg, self.policy_spec = cfg, spec
         if cfg.separate_semantic and not cfg.semantic:
             raise ValueError("separate_semantic=True needs semantic=True (no semantic path to separate)")
+        if not cfg.sem_relative_slots and not (cfg.separate_semantic and cfg.relative_slots):
+            raise ValueError(
+                "sem_relative_slots=False needs separate_semantic=True and relative_slots=True "
+                "(it hides the relative slot features from a semantic path of its own)"
+            )
         self.encoder = VisualEncoder(cfg, spec.state, spec.cameras, spec.image_size)
         self.planner = Planner(cfg, spec.vocab_size)
         if cfg.separate_semantic:  # registered only then: shared models keep their state-dict names
-            self.sem_encoder = VisualEncoder(cfg, spec.state, spec.cameras, spec.image_size)
+            self.sem_encoder = VisualEncoder(
+                cfg, spec.state, spec.cameras, spec.image_size, relative_input=cfg.sem_relative_slots
+            )
             self.sem_planner = Planner(cfg, spec.vocab_size)
         self.mot = WorldActionMoT(cfg)
         # the frozen world target (paper: a frozen DINOv3): fixed projection for states, a pretrained

@@ -212,3 +212,24 @@ def test_relative_slots_let_a_slot_token_see_the_arms_and_keep_slots_a_set():
     a, b = slice(base, base + LAYOUT.slot_dim), slice(base + LAYOUT.slot_dim, base + 2 * LAYOUT.slot_dim)
     swapped[:, a], swapped[:, b] = state[:, b], state[:, a]
     torch.testing.assert_close(enc(swapped)[0][:, [3, 2, 4]], t0[:, 2:5])
+
+
+def test_relative_input_off_keeps_the_parameters_and_hides_the_arms_from_the_slot_tokens():
+    cfg = ModelConfig(d_model=32, image_patch=8, relative_slots=True)
+    torch.manual_seed(0)
+    enc = StateEncoder(cfg, LAYOUT)
+    torch.manual_seed(0)
+    blind = StateEncoder(cfg, LAYOUT, relative_input=False)
+    shapes = {k: v.shape for k, v in enc.state_dict().items()}
+    assert shapes == {k: v.shape for k, v in blind.state_dict().items()}  # the same parameters, drawn alike
+    for k, v in enc.state_dict().items():
+        torch.testing.assert_close(blind.state_dict()[k], v)
+    state = make_state([3])
+    base = LAYOUT.n_arms * LAYOUT.proprio_per_arm
+    state[:, base + LAYOUT.slot_dim - 2 :: LAYOUT.slot_dim] = 1.0  # visible
+    moved = state.clone()
+    moved[:, 7:10] += 0.05  # the left end-effector only
+    b0, b1 = blind(state)[0], blind(moved)[0]
+    torch.testing.assert_close(b0[:, 2:5], b1[:, 2:5])  # the slot tokens no longer see the arm
+    assert not torch.allclose(b0[:, :2], b1[:, :2])  # the arm token still does
+    assert not torch.allclose(enc(state)[0][:, 2:5], b0[:, 2:5])  # zeros, not the features, were read

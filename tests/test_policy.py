@@ -175,6 +175,31 @@ def test_a_separate_semantic_path_decides_and_generates_with_its_own_planner(env
         make_policy(env, "tiny", semantic=False, separate_semantic=True)
 
 
+def test_sem_relative_slots_off_hides_the_relative_features_from_the_semantic_path_only(env, tmp_path):
+    kw = dict(gate="event", seed=1, relative_slots=True, separate_semantic=True)
+    policy = make_policy(env, "tiny", sem_relative_slots=False, **kw)
+    twin = make_policy(env, "tiny", **kw)
+    net = policy.model
+    assert not net.sem_encoder.state_encoder.relative_input and net.encoder.state_encoder.relative_input
+    twin_state = twin.model.state_dict()
+    assert net.state_dict().keys() == twin_state.keys()
+    for k, v in net.state_dict().items():  # the same parameters, drawn alike: only the input differs
+        torch.testing.assert_close(v, twin_state[k])
+    state = env.reset()[keys.STATE].unsqueeze(0)
+    moved = state.clone()
+    moved[:, 7:10] += 0.05  # the left end-effector only
+    sem = [net.sem_encoder.state_encoder(s)[0][:, 2:] for s in (state, moved)]
+    act = [net.encoder.state_encoder(s)[0][:, 2:] for s in (state, moved)]
+    torch.testing.assert_close(sem[0], sem[1])
+    assert not torch.allclose(act[0], act[1])
+    save_policy(policy, tmp_path / "blind")
+    again = load_policy(tmp_path / "blind", gate="event", seed=1)
+    assert not again.cfg.sem_relative_slots and not again.model.sem_encoder.state_encoder.relative_input
+    for bad in (dict(relative_slots=True), dict(separate_semantic=True)):
+        with pytest.raises(ValueError, match="sem_relative_slots=False needs separate_semantic=True"):
+            make_policy(env, "tiny", sem_relative_slots=False, **bad)
+
+
 def test_relative_slots_round_trip_and_older_checkpoints_load_without_the_field(env, tmp_path):
     from cogwam_rl.algos.eval.cache import policy_fingerprint
 

@@ -30,7 +30,7 @@ from cogwam_rl.atomic import write_bytes_atomic, write_json_atomic
 from cogwam_rl.envs import task_versions
 
 RECORD_FORMAT = "cogwam-rl/eval-episode-1"
-LATER_MODEL_FIELDS = {"relative_slots": False, "separate_semantic": False}
+LATER_MODEL_FIELDS = {"relative_slots": False, "separate_semantic": False, "sem_relative_slots": True}
 """``ModelConfig`` fields added after records were first cached, with their defaults: a policy at the
 default leaves them out of its fingerprint, so its earlier records stay valid. Add each new field here."""
 
