@@ -6,9 +6,9 @@ With `model.separate_semantic=true` the semantic path (`sem_encoder`, `sem_plann
 writes) shares no parameter with the action stream (`encoder`, `planner`, `mot`, `teacher`, the action
 statistics); the two meet only through the state's tokens. This takes the `sem_*` weights from SEMANTIC and
 everything else from ACTION, after checking that both checkpoints are separate_semantic with the same model
-config, spec and tokenizer, and writes OUT (safetensors + JSON) with both sources in `extra.graft`. What it
-makes is the model `task_weights_semantic=false` stands for (the planner trained on unweighted semantic batches,
-the action stream on weighted physical ones), put together from two training runs.
+config, spec and tokenizer, and writes OUT (safetensors + JSON) with both sources in `extra.graft`. What
+it makes is the model `task_weights_semantic=false` stands for (the planner trained on unweighted semantic
+batches, the action stream on weighted physical ones), put together from two training runs.
 """
 
 from __future__ import annotations
