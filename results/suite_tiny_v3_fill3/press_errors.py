@@ -7,7 +7,10 @@ other arm), ``colour`` (another button), ``early`` / ``late`` (the next or the p
 ``other``.
 It also records which arm the action stream moved during the observing stage (the arm whose hand is
 farther from its start at the first replanning step after it, step 10), and whether that is the arm of the
-first press. Usage:
+first press. Counterfactual: at that step the same observation with both arms put back at their start pose
+(the arm blocks of the state replaced by those at reset) goes through the policy's semantic path with an
+UPDATE forced, and the subtask it writes is checked against the first press (the policy's random generator
+is restored after it, so the episode runs on as without it). Usage:
 
     python press_errors.py OUT.md N_SEEDS CHECKPOINT:GATE ...
 """
@@ -49,6 +52,21 @@ def classify(pred: str, true: str, previous: str | None, following: str | None) 
     return "other"
 
 
+def start_pose_subtask(policy, td, start_state: torch.Tensor) -> str:
+    """The subtask the policy writes on ``td``'s observation with the arms at ``start_state``'s pose."""
+    layout = policy.policy_spec.state
+    n_arm = layout.n_arms * layout.proprio_per_arm
+    cf = td.clone().unsqueeze(0)
+    state = cf.get(keys.STATE).clone()
+    state[..., :n_arm] = start_state[:n_arm]
+    cf.set(keys.STATE, state)
+    rng = policy.generator.get_state()
+    with torch.no_grad():
+        policy.act(cf, policy.decide(cf), torch.ones(1, dtype=torch.bool))
+    policy.generator.set_state(rng)
+    return _text(cf.get("next")[0], keys.SEM_SUBTASK, keys.SEM_SUBTASK_LEN, policy.tokenizer)
+
+
 def episode(policy, seed: int) -> dict:
     env = make_torchrl_env("sequence_press", **policy_env_kwargs(policy))
     env.append_transform(policy.make_tensordict_primer())
@@ -56,14 +74,16 @@ def episode(policy, seed: int) -> dict:
     sim = env.base_env.gym_env.unwrapped
     tok = policy.tokenizer
     td = env.reset()
+    start_state = td.get(keys.STATE).clone()
     start = {a: sim.arms[a].ee_pos(sim.data).copy() for a in ("left", "right")}
     stages = list(sim.tracker.texts)
-    error, moved, success = "none", None, False
+    error, moved, success, counterfactual = "none", None, False, None
     try:
         while True:
             index = sim.tracker.index  # the stage of the observation the policy is about to read
             if moved is None and index >= 1:  # the observing stage is over: which arm went first
                 moved = max(start, key=lambda a: np.linalg.norm(sim.arms[a].ee_pos(sim.data) - start[a]))
+                counterfactual = start_pose_subtask(policy, td, start_state)
             with torch.no_grad():
                 td = policy(td)  # an UPDATE writes the new state under "next"; a KEEP leaves the root's
             written = ("next", *keys.SEM_SUBTASK) in td.keys(True)
@@ -82,7 +102,12 @@ def episode(policy, seed: int) -> dict:
     finally:
         env.close()
     first = PRESS.fullmatch(stages[1]).group(1)
-    return {"error": error, "moved_first_arm": moved == first, "success": success}
+    return {
+        "error": error,
+        "moved_first_arm": moved == first,
+        "success": success,
+        "start_pose_right": counterfactual == stages[1],
+    }
 
 
 def main(out: str, n: int, specs: list[str]) -> None:
@@ -95,12 +120,14 @@ def main(out: str, n: int, specs: list[str]) -> None:
         "Episodes by the first replanning step after the observing stage whose subtask is not the sim's: "
         "none, the other arm for the right colour, another colour, the next (early) or the previous (late) "
         "stage. Moved first: the arm farther from its start when the observing stage ends is the first "
-        "press's arm; the last column: of the episodes where it is not, those whose first error is `arm`.",
+        "press's arm; then, of the episodes where it is not, those whose first error is `arm`, and those "
+        "where the same observation with the arms at their start pose gets the first press right.",
         "",
         "| checkpoint:gate | episodes | success | "
         + " | ".join(KINDS)
-        + " | moved first = first press's arm | `arm` errors after the other arm moved first |",
-        "|---|---|---|" + "---|" * len(KINDS) + "---|---|",
+        + " | moved first = first press's arm | of the others: `arm` errors | of the others: right at the"
+        " start pose |",
+        "|---|---|---|" + "---|" * len(KINDS) + "---|---|---|",
     ]
     for spec in specs:
         checkpoint, gate = spec.rsplit(":", 1)
@@ -111,7 +138,8 @@ def main(out: str, n: int, specs: list[str]) -> None:
         good = sum(e["moved_first_arm"] for e in eps)
         copied = sum(e["error"] == "arm" and not e["moved_first_arm"] for e in eps)
         success = sum(e["success"] for e in eps)
-        other = f"{copied} of {len(eps) - good}"
+        rescued = sum(e["start_pose_right"] and not e["moved_first_arm"] for e in eps)
+        other = f"{copied} of {len(eps) - good} | {rescued} of {len(eps) - good}"
         lines.append(f"| {spec} | {len(eps)} | {success} | {cells} | {good} | {other} |")
         print(lines[-1], flush=True)
     Path(out).write_text("\n".join(lines) + "\n")
