@@ -36,9 +36,9 @@ class ModelConfig:
         stream reads. Off in the presets (the paper shares one planner).
     sem_relative_slots: with ``separate_semantic`` and ``relative_slots``, False gives the semantic path's
         encoder zeros in place of the relative slot features, so that the gate and the state it writes
-        cannot read where each gripper is from each object (on ``sequence_press`` a planner that can names
-        the arm that moves first, right or wrong). The parameter shapes stay those of the True twin, so a
-        run differs from it only in what the semantic path reads. True (the default) = as before.
+        cannot read where each gripper is from each object (an ablation; on ``sequence_press`` the planner
+        still names the arm that moved first, from the arm tokens). The parameter shapes and initial draws
+        stay those of the True twin. True (the default) = as before.
     decision_threshold: UPDATE when sigmoid-like P(UPDATE) >= threshold (the ``event`` gate).
     dropout: dropout everywhere (0 at these sizes).
     gen_on_keep: share of KEEP decision points whose generation target (``Memory Add: none.`` and the
