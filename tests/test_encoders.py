@@ -220,9 +220,8 @@ def test_relative_input_off_keeps_the_parameters_and_hides_the_arms_from_the_slo
     enc = StateEncoder(cfg, LAYOUT)
     torch.manual_seed(0)
     blind = StateEncoder(cfg, LAYOUT, relative_input=False)
-    shapes = {k: v.shape for k, v in enc.state_dict().items()}
-    assert shapes == {k: v.shape for k, v in blind.state_dict().items()}  # the same parameters, drawn alike
-    for k, v in enc.state_dict().items():
+    assert enc.state_dict().keys() == blind.state_dict().keys()
+    for k, v in enc.state_dict().items():  # the same parameters, drawn alike (shapes checked too)
         torch.testing.assert_close(blind.state_dict()[k], v)
     state = make_state([3])
     base = LAYOUT.n_arms * LAYOUT.proprio_per_arm

@@ -16,9 +16,8 @@ from __future__ import annotations
 import sys
 from dataclasses import asdict
 
+from cogwam_rl.algos.exposure.train import SEMANTIC_PATH  # the prefixes algo.train=semantic trains
 from cogwam_rl.checkpoint import load_checkpoint, resolve, save_checkpoint
-
-SEMANTIC_PATH = ("sem_encoder.", "sem_planner.")
 
 
 def main(semantic: str, action: str, out: str) -> None:
