@@ -173,8 +173,11 @@ class StateEncoder(_Encoder):
         z = ((state.float() - self.state_mean) / self.state_std).clamp(-Z_CLIP, Z_CLIP)
         arms, slots, _ = split_state(z, self.layout)
         if self.cfg.relative_slots:
-            rel = relative_slot_features(state, self.layout)
-            slots = torch.cat([slots, rel if self.relative_input else torch.zeros_like(rel)], dim=-1)
+            if self.relative_input:
+                rel = relative_slot_features(state, self.layout)
+            else:  # the same columns, read as zeros, without computing what would be dropped
+                rel = slots.new_zeros(*slots.shape[:-1], 6 * self.layout.n_arms)
+            slots = torch.cat([slots, rel], dim=-1)
         arm_tok = self.arm_mlp(arms) + self.arm_embed
         types = raw_slots[..., : self.layout.n_types].float()
         slot_tok = self.slot_mlp(slots) + types @ self.type_embed + self.slot_embed
