@@ -84,8 +84,13 @@ REL_COARSE = 0.1
 REL_FINE = 0.02
 
 
+def relative_width(layout: StateLayoutSpec) -> int:
+    """Columns of :func:`relative_slot_features` per slot: a coarse and a fine 3-vector per arm."""
+    return 6 * layout.n_arms
+
+
 def relative_slot_features(state: Tensor, layout: StateLayoutSpec) -> Tensor:
-    """Each slot's object position relative to each arm's end-effector: ``[B, n_slots, 6 * n_arms]``.
+    """Each slot's object position relative to each arm's end-effector: ``[B, n_slots, relative_width]``.
 
     Per arm, ``d = slot position - end-effector position`` (both world frame, metres; the end-effector
     position is entries ``-7:-4`` of the arm's proprio block, before its quaternion), as ``d / REL_COARSE``
@@ -133,7 +138,7 @@ class StateEncoder(_Encoder):
         self.cfg, self.layout, self.relative_input = cfg, layout, relative_input
         d = cfg.d_model
         self.arm_mlp = _mlp(layout.proprio_per_arm, d)
-        rel = 6 * layout.n_arms if cfg.relative_slots else 0
+        rel = relative_width(layout) if cfg.relative_slots else 0
         self.slot_mlp = _mlp(layout.slot_dim + rel, d)
         self.arm_embed = nn.Parameter(torch.randn(layout.n_arms, d) * 0.02)
         self.slot_embed = nn.Parameter(torch.randn(d) * 0.02)
@@ -176,7 +181,7 @@ class StateEncoder(_Encoder):
             if self.relative_input:
                 rel = relative_slot_features(state, self.layout)
             else:  # the same columns, read as zeros, without computing what would be dropped
-                rel = slots.new_zeros(*slots.shape[:-1], 6 * self.layout.n_arms)
+                rel = slots.new_zeros(*slots.shape[:-1], relative_width(self.layout))
             slots = torch.cat([slots, rel], dim=-1)
         arm_tok = self.arm_mlp(arms) + self.arm_embed
         types = raw_slots[..., : self.layout.n_types].float()
