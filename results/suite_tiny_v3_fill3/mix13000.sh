@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # mix12000.sh with `handover` weighted up and 1000 more steps. mix12000 met `sequence_press` (70) and missed
-# `fill_box` (42) and SSR (65.0), with `handover` at 46 from about 1560 frames where the unweighted run got 90
-# from about 1650; here handover x1.3 and 13000 steps (the most that fit the 60-minute cap at this machine's
+# `fill_box` (42) and SSR (65.0), with `handover` at 46 from about 1600 frames where the unweighted run got 90
+# from about 1590; here handover x1.3 and 13000 steps (the most that fit the 60-minute cap at this machine's
 # 4.1-4.4 steps/s of 2026-12-25) give about 6100 fill_box, 2100 handover and 2100 sequence_press frames.
 # Otherwise the recipe of mix12000.sh (separate_semantic, training seed 0, the same 300 demonstrations per
 # task). The training had the machine to itself (2 threads; 2026-12-25, 4.1-4.7 steps/s, 3073.1 s = 51.2 min);
