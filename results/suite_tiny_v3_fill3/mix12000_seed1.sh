@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# mix12000.sh on training seed 1: the same weights (task_weights={fill_box:1.8,drawer:0.5,stack:0.7}), 12000
+# steps, data and recipe. Why: mix13000.sh (handover x1.3, 13000 steps, seed 0) lost sequence_press (16) with
+# the ~2100 frames that gave 70 in mix12000, so a second seed of the mix12000 recipe itself tells the recipe
+# from the run. The training had the machine to itself (2 threads; 2026-12-25, 4.6-5.1 steps/s, 2663.5 s =
+# 44.4 min); the evaluations ran after it (196-202 s each; the sync one, rerun after a machine restart from
+# the committed checkpoint, 399.3 s beside a demonstrations run).
+set -euo pipefail
+D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_tiny_v3_no_state/commands.sh
+S=results/suite_tiny_v3_fill3; N=mix12000_seed1; C=runs/suite_tiny_v3_$N
+W='task_weights={fill_box:1.8,drawer:0.5,stack:0.7}'
+cogwam-rl --no-progress pretrain experiment=suite_tiny name=suite_tiny_v3_$N steps=12000 threads=2 \
+  demo_episodes=300 data=[$D] model.relative_slots=true model.separate_semantic=true seed=1 "$W"
+mkdir -p $S/$N/checkpoint && cp $C/checkpoint/* $S/$N/checkpoint/
+cp $C/{config.yaml,summary.json} $S/$N/ && cp $C/plots/training.png $S/$N/
+E="episodes=50 workers=10 threads=1 cache=runs/eval_cache noise_scale=0"
+for first in 0 50; do
+  R=$S/eval_noise0_seed$first
+  cogwam-rl --no-progress evaluate checkpoint=$C gate=event $E seed=$first out=$R/${N}_event
+  cogwam-rl compare evals=[$R/no_state,$R/mix12000_no_state,$R/${N}_event,$R/mix12000_event,$R/mix13000_event] \
+    names=[fill3_no_state,mix12000_no_state,$N,mix12000,mix13000] baseline=fill3_no_state \
+    out=$S/$N/vs_no_state_seed${first}_noise0.md
+done
+R=$S/eval_noise0_seed0
+for gate in oracle sync; do
+  cogwam-rl --no-progress evaluate checkpoint=$C gate=$gate $E out=$R/${N}_$gate
+done
+cogwam-rl compare evals=[$R/${N}_sync,$R/${N}_event,$R/${N}_oracle] names=[sync,event,oracle] baseline=sync \
+  out=$S/$N/gates_noise0.md
+cogwam-rl compare evals=[$R/${N}_oracle,$R/${N}_event,$R/${N}_sync] names=[oracle,event,sync] baseline=oracle \
+  metric=regen out=$S/$N/regen_noise0.md
