@@ -1,12 +1,16 @@
-"""The `fill_box`-weighted suite recipe (`task_weights={fill_box:3}`) over its training seeds, per task:
-CogWAM `event` against the no-state model trained with the same weights (seeds 0-99), and against the
-unweighted run of the same training seed (seeds 0-49), each training seed alone and pooled.
+"""A task-weighted suite recipe over its training seeds, per task: CogWAM `event` against the no-state model
+trained with the same weights (seeds 0-99), and against the unweighted run of the same training seed (seeds
+0-49), each training seed alone and pooled.
 
-    python results/suite_tiny_v3_fill3/pooled.py OUT.md [TRAINING_SEED ...]     # 0 1 2 if none
+    python results/suite_tiny_v3_fill3/pooled.py OUT.md [--recipe fill3|mix12000] [TRAINING_SEED ...]
 
-Reads results/suite_tiny_v3_fill3/eval_noise0_seed{0,50}/{event (seed 0), seed<t>_event, no_state} and
-results/suite_tiny_v3_sep_seed<t>/eval_noise0/event (`commands.sh`, `SEED=<t> bash seed.sh`). One no-state
-model serves every training seed, so the pooled no-state pairs repeat its episodes. Intervals: the paired
+The recipe is `fill3` (`task_weights={fill_box:3}`, the default) or `mix12000` (the frame-sized weights of
+`mix12000.sh`); the training seeds 0 1 2 if none are given. Reads
+results/suite_tiny_v3_fill3/eval_noise0_seed{0,50}/ (fill3: `event` for seed 0, `seed<t>_event`, `no_state`;
+mix12000: `mix12000_event`, `mix12000_seed<t>_event`, `mix12000_no_state`) and
+results/suite_tiny_v3_sep_seed<t>/eval_noise0/event (`commands.sh`, `SEED=<t> bash seed.sh`, `mix12000.sh`,
+`SEED=<t> bash mix12000_seed.sh`). One no-state model serves every training seed of a recipe, so the pooled
+no-state pairs repeat its episodes. Intervals: the paired
 bootstrap (`paired_difference`) over the episode pairs, the training seed in the episode key; they cover
 the evaluation seeds, not another training seed.
 """
@@ -26,13 +30,23 @@ S = Path("results/suite_tiny_v3_fill3")
 TASKS = ("drawer", "fill_box", "handover", "sequence_press", "stack")
 
 
-def _weighted(t: int, first: int) -> Path:
-    return S / f"eval_noise0_seed{first}" / ("event" if t == 0 else f"seed{t}_event")
+# recipe -> (its `event` folder for training seed 0, the prefix of the others, its no-state folder, label,
+# the script that makes another training seed)
+RECIPES = {
+    "fill3": ("event", "", "no_state", "`fill_box` x3", "seed.sh"),
+    "mix12000": ("mix12000_event", "mix12000_", "mix12000_no_state", "`mix12000`", "mix12000_seed.sh"),
+}
 
 
-def _episodes(path: Path, t: int) -> list[dict]:
+def _weighted(recipe: str, t: int, first: int) -> Path:
+    seed0, prefix = RECIPES[recipe][:2]
+    return S / f"eval_noise0_seed{first}" / (seed0 if t == 0 else f"{prefix}seed{t}_event")
+
+
+def _episodes(path: Path, t: int, recipe: str = "fill3") -> list[dict]:
     if not path.is_dir():
-        raise SystemExit(f"missing evaluation {path} (run commands.sh, or SEED={t} bash {S}/seed.sh)")
+        script = RECIPES[recipe][4]
+        raise SystemExit(f"missing evaluation {path} (run its script, or SEED={t} bash {S}/{script})")
     return episodes(str(path), t)
 
 
@@ -54,22 +68,23 @@ def _table(title: str, pairs: dict[str, tuple[list[dict], list[dict]]], baseline
     return "\n".join(lines) + "\n"
 
 
-def main(out: Path, seeds: list[int]) -> None:
+def main(out: Path, seeds: list[int], recipe: str = "fill3") -> None:
+    no_state, label = RECIPES[recipe][2:4]
     vs_none, vs_unweighted = {}, {}
     for t in seeds:
         vs_none[str(t)] = (
-            [r for f in (0, 50) for r in _episodes(_weighted(t, f), t)],
-            [r for f in (0, 50) for r in _episodes(S / f"eval_noise0_seed{f}" / "no_state", t)],
+            [r for f in (0, 50) for r in _episodes(_weighted(recipe, t, f), t, recipe)],
+            [r for f in (0, 50) for r in _episodes(S / f"eval_noise0_seed{f}" / no_state, t, recipe)],
         )
         unweighted = Path(f"results/suite_tiny_v3_sep_seed{t}/eval_noise0/event")
-        vs_unweighted[str(t)] = (_episodes(_weighted(t, 0), t), _episodes(unweighted, t))
+        vs_unweighted[str(t)] = (_episodes(_weighted(recipe, t, 0), t, recipe), _episodes(unweighted, t))
     if len(seeds) > 1:
         for pairs in (vs_none, vs_unweighted):
             pairs["pooled " + ", ".join(map(str, seeds))] = tuple(
                 [r for t in seeds for r in pairs[str(t)][i]] for i in (0, 1)
             )
-    none = "`fill_box` x3 `event` - no-state `fill_box` x3, seeds 0-99"
-    unweighted = "`fill_box` x3 `event` - unweighted `event`, seeds 0-49"
+    none = f"{label} `event` - no-state {label}, seeds 0-99"
+    unweighted = f"{label} `event` - unweighted `event`, seeds 0-49"
     text = "\n".join(
         [_table(none, vs_none, "the no-state model"), _table(unweighted, vs_unweighted, "the unweighted run")]
     )
@@ -80,8 +95,13 @@ def main(out: Path, seeds: list[int]) -> None:
 if __name__ == "__main__":
     if len(sys.argv) < 2:
         raise SystemExit(__doc__)
+    args, name = sys.argv[2:], "fill3"
+    if args[:1] == ["--recipe"]:
+        if len(args) < 2 or args[1] not in RECIPES:
+            raise SystemExit(f"--recipe takes one of {sorted(RECIPES)}, got {args[1:2]}\n{__doc__}")
+        name, args = args[1], args[2:]
     try:
-        training_seeds = [int(a) for a in sys.argv[2:]] or [0, 1, 2]
+        training_seeds = [int(a) for a in args] or [0, 1, 2]
     except ValueError:
-        raise SystemExit(f"training seeds must be integers, got {sys.argv[2:]}\n{__doc__}") from None
-    main(Path(sys.argv[1]), training_seeds)
+        raise SystemExit(f"training seeds must be integers, got {args}\n{__doc__}") from None
+    main(Path(sys.argv[1]), training_seeds, name)
