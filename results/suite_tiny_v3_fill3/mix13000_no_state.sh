@@ -2,7 +2,8 @@
 # The no-state model of mix13000.sh: the same data, task weights (handover x1.3), 13000 steps and seed,
 # model.semantic=false (experiment=suite_tiny_no_state), so that mix13000's fill_box and sequence_press
 # differences are read against a baseline of the same budget, as mix12000_no_state.sh did for mix12000.
-# The training has the machine to itself (2 threads); then its evaluations and the compares.
+# The training had the machine to itself (2 threads; 2026-12-25, about 5.5 steps/s, 2366.9 s = 39.4 min); then
+# its evaluations (187.4 s and 204.7 s) and the compares.
 set -euo pipefail
 D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_tiny_v3_no_state/commands.sh
 S=results/suite_tiny_v3_fill3; N=mix13000; B=runs/suite_tiny_v3_${N}_no_state
