@@ -44,11 +44,13 @@ RUNS = [
     ("fill_box x3 + sequence_press x3, seed 0", F / "press3_seed0", E0 / "press3_event", True),
     ("mix12000, seed 0", F / "mix12000", E0 / "mix12000_event", True),
     ("mix12000, seed 1", F / "mix12000_seed1", E0 / "mix12000_seed1_event", True),
+    ("mix12000, seed 2", F / "mix12000_seed2", E0 / "mix12000_seed2_event", True),
     ("mix13000, seed 0", F / "mix13000", E0 / "mix13000_event", True),
     ("no-state, unweighted", NS, NS / "eval_noise0/sync", False),
     ("no-state, fill_box x3", F / "no_state", E0 / "no_state", False),
     ("no-state, x3 + x3", F / "press3_no_state", E0 / "press3_no_state", False),
     ("no-state, mix12000", F / "mix12000_no_state", E0 / "mix12000_no_state", False),
+    ("no-state, mix13000", F / "mix13000_no_state", E0 / "mix13000_no_state", False),
 ]
 
 
