@@ -7,7 +7,8 @@
 # itself (2 threads), the evaluations ran after it. Seed 1: 2026-12-25, 4.6-5.1 steps/s, 2663.5 s = 44.4 min;
 # evaluations 196-202 s each (the sync one, rerun after a machine restart from the committed checkpoint,
 # 399.3 s beside a demonstrations run). Seed 2: later that day, 2.6-3.6 steps/s, 3560.6 s = 59.3 min (inside the
-# 60-minute cap by 40 s on that slower machine); evaluations 264-296 s each.
+# 60-minute cap by 40 s on that slower machine); evaluations 264-296 s each. Its two gate compares (the last two
+# commands) were run by hand: this file's header was edited while bash was reading it, and the run misread its tail.
 set -euo pipefail
 D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_tiny_v3_no_state/commands.sh
 T=${SEED:?set SEED to the training seed, 1 or 2}
