@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 from cogwam_rl.algos.eval.metrics import paired_difference
 from cogwam_rl.algos.eval.report import format_difference
@@ -30,23 +31,28 @@ S = Path("results/suite_tiny_v3_fill3")
 TASKS = ("drawer", "fill_box", "handover", "sequence_press", "stack")
 
 
-# recipe -> (its `event` folder for training seed 0, the prefix of the others, its no-state folder, label,
-# the script that makes another training seed)
+class Recipe(NamedTuple):
+    seed0_event: str  # its `event` folder for training seed 0
+    prefix: str  # the other seeds' folders are `<prefix>seed<t>_event`
+    no_state: str  # the no-state model's folder (same weights)
+    label: str
+    script: str  # makes another training seed: `SEED=<t> bash <script>`
+
+
 RECIPES = {
-    "fill3": ("event", "", "no_state", "`fill_box` x3", "seed.sh"),
-    "mix12000": ("mix12000_event", "mix12000_", "mix12000_no_state", "`mix12000`", "mix12000_seed.sh"),
+    "fill3": Recipe("event", "", "no_state", "`fill_box` x3", "seed.sh"),
+    "mix12000": Recipe("mix12000_event", "mix12000_", "mix12000_no_state", "`mix12000`", "mix12000_seed.sh"),
 }
 
 
-def _weighted(recipe: str, t: int, first: int) -> Path:
-    seed0, prefix = RECIPES[recipe][:2]
-    return S / f"eval_noise0_seed{first}" / (seed0 if t == 0 else f"{prefix}seed{t}_event")
+def _weighted(recipe: Recipe, t: int, first: int) -> Path:
+    folder = recipe.seed0_event if t == 0 else f"{recipe.prefix}seed{t}_event"
+    return S / f"eval_noise0_seed{first}" / folder
 
 
-def _episodes(path: Path, t: int, recipe: str = "fill3") -> list[dict]:
+def _episodes(path: Path, t: int, recipe: Recipe = RECIPES["fill3"]) -> list[dict]:
     if not path.is_dir():
-        script = RECIPES[recipe][4]
-        raise SystemExit(f"missing evaluation {path} (run its script, or SEED={t} bash {S}/{script})")
+        raise SystemExit(f"missing evaluation {path} (run its script, or SEED={t} bash {S}/{recipe.script})")
     return episodes(str(path), t)
 
 
@@ -68,13 +74,13 @@ def _table(title: str, pairs: dict[str, tuple[list[dict], list[dict]]], baseline
     return "\n".join(lines) + "\n"
 
 
-def main(out: Path, seeds: list[int], recipe: str = "fill3") -> None:
-    no_state, label = RECIPES[recipe][2:4]
+def main(out: Path, seeds: list[int], name: str = "fill3") -> None:
+    recipe = RECIPES[name]
     vs_none, vs_unweighted = {}, {}
     for t in seeds:
         vs_none[str(t)] = (
             [r for f in (0, 50) for r in _episodes(_weighted(recipe, t, f), t, recipe)],
-            [r for f in (0, 50) for r in _episodes(S / f"eval_noise0_seed{f}" / no_state, t, recipe)],
+            [r for f in (0, 50) for r in _episodes(S / f"eval_noise0_seed{f}" / recipe.no_state, t, recipe)],
         )
         unweighted = Path(f"results/suite_tiny_v3_sep_seed{t}/eval_noise0/event")
         vs_unweighted[str(t)] = (_episodes(_weighted(recipe, t, 0), t, recipe), _episodes(unweighted, t))
@@ -83,8 +89,8 @@ def main(out: Path, seeds: list[int], recipe: str = "fill3") -> None:
             pairs["pooled " + ", ".join(map(str, seeds))] = tuple(
                 [r for t in seeds for r in pairs[str(t)][i]] for i in (0, 1)
             )
-    none = f"{label} `event` - no-state {label}, seeds 0-99"
-    unweighted = f"{label} `event` - unweighted `event`, seeds 0-49"
+    none = f"{recipe.label} `event` - no-state {recipe.label}, seeds 0-99"
+    unweighted = f"{recipe.label} `event` - unweighted `event`, seeds 0-49"
     text = "\n".join(
         [_table(none, vs_none, "the no-state model"), _table(unweighted, vs_unweighted, "the unweighted run")]
     )
