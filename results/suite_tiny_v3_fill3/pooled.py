@@ -2,10 +2,12 @@
 trained with the same weights (seeds 0-99), and against the unweighted run of the same training seed (seeds
 0-49), each training seed alone and pooled.
 
-    python results/suite_tiny_v3_fill3/pooled.py OUT.md [--recipe fill3|mix12000] [TRAINING_SEED ...]
+    python results/suite_tiny_v3_fill3/pooled.py OUT.md [--recipe NAME] [TRAINING_SEED ...]
 
-The recipe is `fill3` (`task_weights={fill_box:3}`, the default) or `mix12000` (the frame-sized weights of
-`mix12000.sh`); the training seeds 0 1 2 if none are given. Reads
+The recipe is `fill3` (`task_weights={fill_box:3}`, the default), `mix12000` (the frame-sized weights of
+`mix12000.sh`) or `mix12000_rerun` (the same, with the rerun of training seed 0 on another machine,
+`mix12000_steps.sh`, as a fourth run: `mix12000_step12000_event`); the training seeds 0 1 2 if none are
+given. Reads
 results/suite_tiny_v3_fill3/eval_noise0_seed{0,50}/ (fill3: `event` for seed 0, `seed<t>_event`, `no_state`;
 mix12000: `mix12000_event`, `mix12000_seed<t>_event`, `mix12000_no_state`) and
 results/suite_tiny_v3_sep_seed<t>/eval_noise0/event (`commands.sh`, `SEED=<t> bash seed.sh`, `mix12000.sh`,
@@ -37,11 +39,20 @@ class Recipe(NamedTuple):
     no_state: str  # the no-state model's folder (same weights)
     label: str
     script: str  # makes another training seed: `SEED=<t> bash <script>`
+    reruns: tuple[tuple[str, int, str], ...] = ()  # repeated runs: (label, training seed, `event` folder)
 
 
 RECIPES = {
     "fill3": Recipe("event", "", "no_state", "`fill_box` x3", "seed.sh"),
     "mix12000": Recipe("mix12000_event", "mix12000_", "mix12000_no_state", "`mix12000`", "mix12000_seed.sh"),
+    "mix12000_rerun": Recipe(
+        "mix12000_event",
+        "mix12000_",
+        "mix12000_no_state",
+        "`mix12000`",
+        "mix12000_seed.sh",
+        (("0 (rerun)", 0, "mix12000_step12000_event"),),
+    ),
 }
 
 
@@ -50,7 +61,7 @@ def _weighted(recipe: Recipe, t: int, first: int) -> Path:
     return S / f"eval_noise0_seed{first}" / folder
 
 
-def _episodes(path: Path, t: int, recipe: Recipe = RECIPES["fill3"]) -> list[dict]:
+def _episodes(path: Path, t: int | str, recipe: Recipe = RECIPES["fill3"]) -> list[dict]:
     if not path.is_dir():
         raise SystemExit(f"missing evaluation {path} (run its script, or SEED={t} bash {S}/{recipe.script})")
     return episodes(str(path), t)
@@ -77,17 +88,21 @@ def _table(title: str, pairs: dict[str, tuple[list[dict], list[dict]]], baseline
 def main(out: Path, seeds: list[int], name: str = "fill3") -> None:
     recipe = RECIPES[name]
     vs_none, vs_unweighted = {}, {}
-    for t in seeds:
-        vs_none[str(t)] = (
-            [r for f in (0, 50) for r in _episodes(_weighted(recipe, t, f), t, recipe)],
-            [r for f in (0, 50) for r in _episodes(S / f"eval_noise0_seed{f}" / recipe.no_state, t, recipe)],
+    runs = [(str(t), t, lambda f, t=t: _weighted(recipe, t, f)) for t in seeds]
+    runs += [(label, t, lambda f, d=d: S / f"eval_noise0_seed{f}" / d) for label, t, d in recipe.reruns]
+    for label, t, folder in runs:
+        key = label.replace(" ", "")  # the pairing key: one per run
+        no_state = [S / f"eval_noise0_seed{f}" / recipe.no_state for f in (0, 50)]
+        vs_none[label] = (
+            [r for f in (0, 50) for r in _episodes(folder(f), key, recipe)],
+            [r for path in no_state for r in _episodes(path, key, recipe)],
         )
         unweighted = Path(f"results/suite_tiny_v3_sep_seed{t}/eval_noise0/event")
-        vs_unweighted[str(t)] = (_episodes(_weighted(recipe, t, 0), t, recipe), _episodes(unweighted, t))
-    if len(seeds) > 1:
+        vs_unweighted[label] = (_episodes(folder(0), key, recipe), _episodes(unweighted, key))
+    if len(runs) > 1:
         for pairs in (vs_none, vs_unweighted):
-            pairs["pooled " + ", ".join(map(str, seeds))] = tuple(
-                [r for t in seeds for r in pairs[str(t)][i]] for i in (0, 1)
+            pairs["pooled " + ", ".join(label for label, _, _ in runs)] = tuple(
+                [r for label, _, _ in runs for r in pairs[label][i]] for i in (0, 1)
             )
     none = f"{recipe.label} `event` - no-state {recipe.label}, seeds 0-99"
     unweighted = f"{recipe.label} `event` - unweighted `event`, seeds 0-49"
