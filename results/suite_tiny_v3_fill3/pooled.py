@@ -45,15 +45,10 @@ class Recipe(NamedTuple):
 RECIPES = {
     "fill3": Recipe("event", "", "no_state", "`fill_box` x3", "seed.sh"),
     "mix12000": Recipe("mix12000_event", "mix12000_", "mix12000_no_state", "`mix12000`", "mix12000_seed.sh"),
-    "mix12000_rerun": Recipe(
-        "mix12000_event",
-        "mix12000_",
-        "mix12000_no_state",
-        "`mix12000`",
-        "mix12000_seed.sh",
-        (("0 (rerun)", 0, "mix12000_step12000_event"),),
-    ),
 }
+# the same recipe, with mix12000_steps.sh's rerun of training seed 0 as a fourth run
+RERUN = ("0 (rerun)", 0, "mix12000_step12000_event")
+RECIPES["mix12000_rerun"] = RECIPES["mix12000"]._replace(reruns=(RERUN,))
 
 
 def _weighted(recipe: Recipe, t: int, first: int) -> Path:
@@ -90,9 +85,9 @@ def main(out: Path, seeds: list[int], name: str = "fill3") -> None:
     vs_none, vs_unweighted = {}, {}
     runs = [(str(t), t, lambda f, t=t: _weighted(recipe, t, f)) for t in seeds]
     runs += [(label, t, lambda f, d=d: S / f"eval_noise0_seed{f}" / d) for label, t, d in recipe.reruns]
+    no_state = [S / f"eval_noise0_seed{f}" / recipe.no_state for f in (0, 50)]
     for label, t, folder in runs:
         key = label.replace(" ", "")  # the pairing key: one per run
-        no_state = [S / f"eval_noise0_seed{f}" / recipe.no_state for f in (0, 50)]
         vs_none[label] = (
             [r for f in (0, 50) for r in _episodes(folder(f), key, recipe)],
             [r for path in no_state for r in _episodes(path, key, recipe)],

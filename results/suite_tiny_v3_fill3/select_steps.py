@@ -17,15 +17,10 @@ import sys
 from pathlib import Path
 
 from cogwam_rl.algos.eval.compare_runs import load_evaluation
-from cogwam_rl.algos.eval.metrics import paired_difference
+from cogwam_rl.algos.eval.metrics import group_metrics, paired_difference
 from cogwam_rl.algos.eval.report import format_difference
 
 DEFAULT_TASKS = ("sequence_press", "fill_box")
-
-
-def _sr(records: list[dict]) -> float:
-    stable = [r for r in records if not r["unstable"]]
-    return 100.0 * sum(bool(r["success"]) for r in stable) / max(1, len(stable))
 
 
 def _by_task(path: Path, tasks: tuple[str, ...]) -> dict[str, list[dict]]:
@@ -49,7 +44,8 @@ def select(select_dir: Path, no_state: Path, tasks: tuple[str, ...]) -> tuple[in
         row = {"step": step, "tasks": {}}
         for t in tasks:
             d = paired_difference(ev[t], base[t])
-            row["tasks"][t] = {"sr": _sr(ev[t]), "no_state_sr": _sr(base[t]), "margin": d}
+            sr, base_sr = group_metrics(ev[t])["sr"], group_metrics(base[t])["sr"]
+            row["tasks"][t] = {"sr": sr, "no_state_sr": base_sr, "margin": d}
         row["min_margin"] = min(v["margin"]["mean"] for v in row["tasks"].values())
         rows.append(row)
     best = max(rows, key=lambda r: (round(r["min_margin"], 6), r["step"]))
