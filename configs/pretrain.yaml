@@ -47,6 +47,7 @@ keep_checkpoints: 2
 logger: csv              # csv | tensorboard | wandb | "" (none)
 out: ""                  # default runs/<name>
 resume: false
+init: ""                 # a run or checkpoint whose weights start this run (fresh optimiser and schedule)
 seed: 0
 threads: 0
 device: cpu              # cpu | cuda | cuda:<i> | mps (random draws stay on the CPU: same run on any device)

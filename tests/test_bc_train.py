@@ -318,6 +318,51 @@ def checkpoint(folder, tmp_path_factory) -> Path:
     return out / "checkpoint"
 
 
+def test_init_starts_a_run_from_a_checkpoints_weights_with_a_fresh_schedule(folder, checkpoint, tmp_path):
+    from cogwam_rl.algos.bc.train import build_model, init_weights
+
+    ds = DemoDataset(folder, "train")
+    cfg = _cfg(folder, tmp_path / "unused")
+    model = build_model(cfg, ds)
+    saved = load_file(str(checkpoint / "model.safetensors"))
+    assert not all(torch.equal(model.state_dict()[k], saved[k]) for k in saved)  # a fresh init differs
+    assert init_weights(model, str(checkpoint.parent), ds.tokenizer) == checkpoint  # a run folder resolves
+    assert all(torch.equal(model.state_dict()[k], saved[k]) for k in saved)
+    out = tmp_path / "phase2"
+    summary = train(_cfg(folder, out, steps=4, rho=[], init=str(checkpoint)), progress=False)
+    assert summary["resumed_from"] == 0 and summary["steps"] == 4  # its own step count
+    meta = json.loads((out / "checkpoint" / "policy.json").read_text())
+    assert meta["extra"]["init"] == str(checkpoint) and meta["extra"]["step"] == 4
+    train(_cfg(folder, tmp_path / "fresh", steps=4, rho=[]), progress=False)
+    rows, fresh = (
+        [json.loads(line) for line in (run / "history.jsonl").read_text().splitlines()]
+        for run in (out, tmp_path / "fresh")
+    )
+    assert [r["lr"] for r in rows] == [r["lr"] for r in fresh]  # the schedule starts afresh
+    assert rows[0]["action"] != fresh[0]["action"]  # from other weights
+    with pytest.raises(ValueError, match="init: checkpoint"):  # resuming it with another init is refused
+        train(_cfg(folder, out, steps=4, rho=[], init="", resume=True), progress=False)
+
+
+@pytest.mark.parametrize(
+    "change, match",
+    [("model", r"model.d_model: checkpoint 64 vs now 32"), ("vocab", "vocabulary differs")],
+)
+def test_init_from_a_mismatched_checkpoint_names_what_differs(folder, checkpoint, tmp_path, change, match):
+    from cogwam_rl.algos.bc.train import build_model, init_weights
+
+    ds = DemoDataset(folder, "train")
+    model_cfg = load_model_config("tiny")
+    if change == "model":
+        model_cfg = replace(model_cfg, d_model=32)
+    model = build_model(_cfg(folder, tmp_path, model=model_cfg), ds)
+    tokenizer = ds.tokenizer
+    if change == "vocab":
+        tokenizer = type("Other", (), {"hash": "0" * 64})()
+    with pytest.raises(ValueError, match=match):
+        init_weights(model, str(checkpoint), tokenizer)
+
+
 @pytest.mark.parametrize(
     "damage, error, match",
     [

@@ -73,6 +73,10 @@ class PretrainConfig:
     logger: ``csv``, ``tensorboard`` or ``wandb`` (a TorchRL logger), or ``""`` for none.
     out: run folder (default ``runs/<name>``).
     resume: continue the run in ``out`` from its last complete checkpoint.
+    init: a run or checkpoint folder whose model weights (normalisation statistics included) start this
+        run, with a fresh optimiser, schedule and step count: a second training phase with another
+        recipe (task weights, learning rates, rho). ``model`` must equal the checkpoint's and the data
+        must have its vocabulary; ``""``: a fresh initialisation. A resumed run keeps its own weights.
     seed: initialisation, batch and noise seed.
     threads: torch threads (0 = torch's default).
     device: where the model trains (``cpu``, ``cuda``, ``cuda:<i>``, ``mps``); the batches and every random
@@ -104,6 +108,7 @@ class PretrainConfig:
     logger: str = "csv"
     out: str = ""
     resume: bool = False
+    init: str = ""
     seed: int = 0
     threads: int = 0
     device: str = "cpu"

@@ -117,6 +117,33 @@ def build_model(cfg: PretrainConfig, train: DemoDataset) -> CogWAMModel:
     return model
 
 
+def init_weights(model: CogWAMModel, path: str, tokenizer) -> Path:
+    """Loads the weights of the checkpoint at ``path`` (a run or checkpoint folder) into ``model``, its
+    normalisation buffers included; returns the checkpoint folder.
+
+    Raises:
+        FileNotFoundError / ValueError: no checkpoint there or a corrupt one (:func:`load_checkpoint`).
+        ValueError: the checkpoint's model config or vocabulary differs from this run's, naming each
+            differing model field with both values.
+    """
+    from cogwam_rl.checkpoint import load_checkpoint, resolve
+
+    folder = resolve(path)
+    state, saved_cfg, spec, _, _ = load_checkpoint(folder)
+    mine, theirs = asdict(model.cfg), asdict(saved_cfg)
+    diff = [k for k in mine if mine[k] != theirs.get(k)]
+    if diff:
+        detail = "; ".join(f"model.{k}: checkpoint {theirs.get(k)!r} vs now {mine[k]!r}" for k in diff)
+        raise ValueError(f"cannot init from {folder}: pass the model it was trained with ({detail})")
+    if spec.vocab_hash != tokenizer.hash:
+        raise ValueError(f"cannot init from {folder}: the data's vocabulary differs from the checkpoint's")
+    try:
+        model.load_state_dict(state)
+    except RuntimeError as err:
+        raise ValueError(f"cannot init from {folder}: its weights do not fit this model ({err})") from None
+    return folder
+
+
 def param_groups(model: CogWAMModel) -> dict[str, list[nn.Parameter]]:
     """Parameters per learning-rate group (the frozen teacher has none)."""
     query_names = {"planner.world_queries", "planner.action_queries", "planner.shared_queries"}
@@ -204,10 +231,10 @@ def check_same_config(folder: Path, cfg: PretrainConfig) -> None:
 def _check_resumable(saved: dict, cfg: PretrainConfig, folder: Path) -> None:
     now = asdict(cfg)
     fixed = ("model", "data", "tasks", "task_weights", "task_weights_semantic", "batch_size")
-    fixed += ("semantic_counts", "steps", "seed", "objective", "rho")
+    fixed += ("semantic_counts", "steps", "seed", "objective", "rho", "init")
     if isinstance(saved.get("model"), dict):  # a model field the run predates counts as its default
         saved = {**saved, "model": {**asdict(ModelConfig()), **saved["model"]}}
-    saved = {"task_weights": {}, "task_weights_semantic": True, **saved}  # runs from before these options
+    saved = {"task_weights": {}, "task_weights_semantic": True, "init": "", **saved}  # before these options
     diff = [k for k in fixed if json.loads(json.dumps(now[k])) != saved.get(k)]
     if diff:
         detail = "; ".join(f"{k}: checkpoint {saved.get(k)!r} vs now {now[k]!r}" for k in diff)
@@ -235,7 +262,12 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     device = resolve_device(cfg.device)
     train_ds, val_ds, folders = load_data(cfg, progress)
     shares = train_ds.set_task_weights(cfg.task_weights, cfg.task_weights_semantic)  # checked before building
-    model = build_model(cfg, train_ds).to(device)
+    model = build_model(cfg, train_ds)
+    init = None
+    if cfg.init and not (cfg.resume and existing):  # a resumed run carries its own weights
+        init = init_weights(model, cfg.init, train_ds.tokenizer)
+        print(f"pretrain: weights from {init} (fresh optimiser and schedule)")
+    model = model.to(device)
     opt = make_optimizer(model, cfg)
     g = torch.Generator().manual_seed(cfg.seed)
     start = 0
@@ -260,6 +292,8 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
         "data": [str(p) for p in folders],
     }
     extra["state_stats"] = {"mean": enc.state_mean.tolist(), "std": enc.state_std.tolist()}
+    if cfg.init:
+        extra["init"] = cfg.init  # provenance: the weights this run started from
     if cfg.task_weights:
         extra["task_shares"] = shares
         print(
