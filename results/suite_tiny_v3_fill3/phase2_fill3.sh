@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The mirror of phase2.sh, written after its seeds 0-99: the one suite checkpoint that meets fill_box
+# (sep_seed0 here, task_weights={fill_box:3}: fill_box 62 / 56, sequence_press 10 / 6; 2156.3 s = 35.9 min of
+# training on 2026-12-24) continued for 4000 steps with sequence_press weighted up and fill_box kept high:
+# task_weights={sequence_press:2.5,fill_box:2,drawer:0.3,stack:0.3,handover:0.8} (physical shares about drawer
+# 0.04, fill_box 0.46, handover 0.09, sequence_press 0.36, stack 0.05: 1440 sequence_press frames, above the
+# ~1300 under which no v3 run solves it), otherwise phase2.sh's second phase (peak 2e-4, rho 0.5, seed 0);
+# 35.9 min + about 20 min stays inside the 60-minute cap. Its no-state model (no_state here, the same weights'
+# first phase) gets the same second phase. One job at a time, the machine to itself.
+set -euo pipefail
+D=data/demos-all-std-300-noise0.1-rest0.02-v3
+S=results/suite_tiny_v3_fill3; N=phase2_fill3; C=runs/suite_tiny_v3_$N; B=runs/suite_tiny_v3_${N}_no_state
+W='task_weights={sequence_press:2.5,fill_box:2,drawer:0.3,stack:0.3,handover:0.8}'
+P2="steps=4000 threads=2 demo_episodes=300 data=[$D] model.relative_slots=true seed=0 optim.lr_planner=2e-4"
+P2="$P2 optim.lr_queries=2e-4 optim.lr_world_action=2e-4"
+cogwam-rl --no-progress pretrain experiment=suite_tiny name=suite_tiny_v3_$N init=$S/sep_seed0/checkpoint \
+  model.separate_semantic=true rho=[[0.0,0.5],[1.0,0.5]] $P2 "$W"
+cogwam-rl --no-progress pretrain experiment=suite_tiny_no_state name=suite_tiny_v3_${N}_no_state \
+  init=$S/no_state/checkpoint $P2 "$W"
+for run in $N ${N}_no_state; do
+  src=runs/suite_tiny_v3_$run
+  mkdir -p $S/$run/checkpoint && cp $src/checkpoint/* $S/$run/checkpoint/
+  cp $src/{config.yaml,summary.json} $S/$run/ && cp $src/plots/training.png $S/$run/
+done
+E="episodes=50 workers=10 threads=1 cache=runs/eval_cache noise_scale=0"
+for first in 0 50; do
+  R=$S/eval_noise0_seed$first
+  cogwam-rl --no-progress evaluate checkpoint=$C gate=event $E seed=$first out=$R/${N}_event
+  cogwam-rl --no-progress evaluate checkpoint=$B gate=sync $E seed=$first out=$R/${N}_no_state
+  cogwam-rl compare evals=[$R/${N}_no_state,$R/${N}_event,$R/no_state,$R/event] \
+    names=[${N}_no_state,$N,fill3_no_state,fill3] baseline=${N}_no_state \
+    out=$S/$N/vs_own_no_state_seed${first}_noise0.md
+done
+R=$S/eval_noise0_seed0
+for gate in oracle sync; do
+  cogwam-rl --no-progress evaluate checkpoint=$C gate=$gate $E out=$R/${N}_$gate
+done
+cogwam-rl compare evals=[$R/${N}_sync,$R/${N}_event,$R/${N}_oracle] names=[sync,event,oracle] baseline=sync \
+  out=$S/$N/gates_noise0.md
+cogwam-rl compare evals=[$R/${N}_oracle,$R/${N}_event,$R/${N}_sync] names=[oracle,event,sync] baseline=oracle \
+  metric=regen out=$S/$N/regen_noise0.md
