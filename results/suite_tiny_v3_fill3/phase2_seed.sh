@@ -4,7 +4,8 @@
 # rates and rho as phase2.sh, the training seed SEED in both phases. Against phase2.sh's no-state model (the
 # recipe's one no-state model, as pooled.py pools the mix12000 draws) and against its own first phase. One job
 # at a time; SEED=2 (59.3 min in its first phase) would pass the cap and is not run. SEED=1 ran to the seeds 50-99
-# compare; its oracle / sync evaluations at the end were stopped for time (phase2_fill3.sh ran instead).
+# compare; its oracle / sync evaluations at the end were stopped for time (phase2_fill3.sh ran instead) and run
+# after phase2_fill3.sh with this script's last seven lines, unchanged.
 set -euo pipefail
 SEED=${SEED:?set SEED=1}
 D=data/demos-all-std-300-noise0.1-rest0.02-v3
