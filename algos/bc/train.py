@@ -130,10 +130,9 @@ def init_weights(model: CogWAMModel, path: str, tokenizer) -> Path:
 
     folder = resolve(path)
     state, saved_cfg, spec, _, _ = load_checkpoint(folder)
-    mine, theirs = asdict(model.cfg), asdict(saved_cfg)
-    diff = [k for k in mine if mine[k] != theirs.get(k)]
-    if diff:
-        detail = "; ".join(f"model.{k}: checkpoint {theirs.get(k)!r} vs now {mine[k]!r}" for k in diff)
+    mine = asdict(model.cfg)
+    detail = _differences(asdict(saved_cfg), mine, mine, prefix="model.")
+    if detail:
         raise ValueError(f"cannot init from {folder}: pass the model it was trained with ({detail})")
     if spec.vocab_hash != tokenizer.hash:
         raise ValueError(f"cannot init from {folder}: the data's vocabulary differs from the checkpoint's")
@@ -235,10 +234,16 @@ def _check_resumable(saved: dict, cfg: PretrainConfig, folder: Path) -> None:
     if isinstance(saved.get("model"), dict):  # a model field the run predates counts as its default
         saved = {**saved, "model": {**asdict(ModelConfig()), **saved["model"]}}
     saved = {"task_weights": {}, "task_weights_semantic": True, "init": "", **saved}  # before these options
-    diff = [k for k in fixed if json.loads(json.dumps(now[k])) != saved.get(k)]
-    if diff:
-        detail = "; ".join(f"{k}: checkpoint {saved.get(k)!r} vs now {now[k]!r}" for k in diff)
+    now = {k: json.loads(json.dumps(now[k])) for k in fixed}  # as stored (tuples become lists)
+    detail = _differences(saved, now, fixed)
+    if detail:
         raise ValueError(f"cannot resume from {folder}: the config differs in {detail}")
+
+
+def _differences(saved: dict, now: dict, keys, prefix: str = "") -> str:
+    """``"<prefix>k: checkpoint A vs now B; ..."`` for each of ``keys`` whose values differ ('' if none)."""
+    diff = [k for k in keys if now[k] != saved.get(k)]
+    return "; ".join(f"{prefix}{k}: checkpoint {saved.get(k)!r} vs now {now[k]!r}" for k in diff)
 
 
 # -- the run -----------------------------------------------------------------------------------------
@@ -263,10 +268,9 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     train_ds, val_ds, folders = load_data(cfg, progress)
     shares = train_ds.set_task_weights(cfg.task_weights, cfg.task_weights_semantic)  # checked before building
     model = build_model(cfg, train_ds)
-    init = None
     if cfg.init and not (cfg.resume and existing):  # a resumed run carries its own weights
-        init = init_weights(model, cfg.init, train_ds.tokenizer)
-        print(f"pretrain: weights from {init} (fresh optimiser and schedule)")
+        folder = init_weights(model, cfg.init, train_ds.tokenizer)
+        print(f"pretrain: weights from {folder} (fresh optimiser and schedule)")
     model = model.to(device)
     opt = make_optimizer(model, cfg)
     g = torch.Generator().manual_seed(cfg.seed)
