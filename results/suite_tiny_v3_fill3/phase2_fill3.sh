@@ -7,12 +7,15 @@
 # ~1300 under which no v3 run solves it), otherwise phase2.sh's second phase (peak 2e-4, rho 0.5, seed 0);
 # 35.9 min + about 20 min stays inside the 60-minute cap. Its no-state model (no_state here, the same weights'
 # first phase) gets the same second phase. One job at a time, the machine to itself.
+# LR=5e-4 N=phase2_fill3_lr5 (2026-12-25, written after the run above): the same second phase at the first
+# phase's peak learning rate, nothing else changed (does a larger step re-teach sequence_press?).
 set -euo pipefail
+LR=${LR:-2e-4}
 D=data/demos-all-std-300-noise0.1-rest0.02-v3
-S=results/suite_tiny_v3_fill3; N=phase2_fill3; C=runs/suite_tiny_v3_$N; B=runs/suite_tiny_v3_${N}_no_state
+S=results/suite_tiny_v3_fill3; N=${N:-phase2_fill3}; C=runs/suite_tiny_v3_$N; B=runs/suite_tiny_v3_${N}_no_state
 W='task_weights={sequence_press:2.5,fill_box:2,drawer:0.3,stack:0.3,handover:0.8}'
-P2="steps=4000 threads=2 demo_episodes=300 data=[$D] model.relative_slots=true seed=0 optim.lr_planner=2e-4"
-P2="$P2 optim.lr_queries=2e-4 optim.lr_world_action=2e-4"
+P2="steps=4000 threads=2 demo_episodes=300 data=[$D] model.relative_slots=true seed=0 optim.lr_planner=$LR"
+P2="$P2 optim.lr_queries=$LR optim.lr_world_action=$LR"
 cogwam-rl --no-progress pretrain experiment=suite_tiny name=suite_tiny_v3_$N init=$S/sep_seed0/checkpoint \
   model.separate_semantic=true rho=[[0.0,0.5],[1.0,0.5]] $P2 "$W"
 cogwam-rl --no-progress pretrain experiment=suite_tiny_no_state name=suite_tiny_v3_${N}_no_state \
