@@ -7,14 +7,17 @@
 # ~1300 under which no v3 run solves it), otherwise phase2.sh's second phase (peak 2e-4, rho 0.5, seed 0);
 # 35.9 min + about 20 min stays inside the 60-minute cap. Its no-state model (no_state here, the same weights'
 # first phase) gets the same second phase. One job at a time, the machine to itself.
-# LR=5e-4 N=phase2_fill3_lr5 (2026-12-25, written after the run above): the same second phase at the first
-# phase's peak learning rate, nothing else changed (does a larger step re-teach sequence_press?).
+# LR=5e-4 STEPS=3000 N=phase2_fill3_lr5 W=... (2026-12-25, written after the run above; see the last lines):
+# the same second phase at the first phase's peak learning rate (does a larger step re-teach sequence_press?).
+# This day's machine runs 2.25 steps/s (3.15 for the run above), so 4000 steps would take about 30 min, past
+# the 60-minute cap with the first phase's 35.9; 3000 steps (about 22 min) fit, and sequence_press:3.5
+# (shares about 0.04 / 0.41 / 0.08 / 0.44 / 0.04) keeps its frames at about 1330 (the run above: 1440).
 set -euo pipefail
-LR=${LR:-2e-4}
+LR=${LR:-2e-4}; STEPS=${STEPS:-4000}
 D=data/demos-all-std-300-noise0.1-rest0.02-v3
 S=results/suite_tiny_v3_fill3; N=${N:-phase2_fill3}; C=runs/suite_tiny_v3_$N; B=runs/suite_tiny_v3_${N}_no_state
-W='task_weights={sequence_press:2.5,fill_box:2,drawer:0.3,stack:0.3,handover:0.8}'
-P2="steps=4000 threads=2 demo_episodes=300 data=[$D] model.relative_slots=true seed=0 optim.lr_planner=$LR"
+W=${W:-'task_weights={sequence_press:2.5,fill_box:2,drawer:0.3,stack:0.3,handover:0.8}'}
+P2="steps=$STEPS threads=2 demo_episodes=300 data=[$D] model.relative_slots=true seed=0 optim.lr_planner=$LR"
 P2="$P2 optim.lr_queries=$LR optim.lr_world_action=$LR"
 cogwam-rl --no-progress pretrain experiment=suite_tiny name=suite_tiny_v3_$N init=$S/sep_seed0/checkpoint \
   model.separate_semantic=true rho=[[0.0,0.5],[1.0,0.5]] $P2 "$W"
@@ -42,3 +45,6 @@ cogwam-rl compare evals=[$R/${N}_sync,$R/${N}_event,$R/${N}_oracle] names=[sync,
   out=$S/$N/gates_noise0.md
 cogwam-rl compare evals=[$R/${N}_oracle,$R/${N}_event,$R/${N}_sync] names=[oracle,event,sync] baseline=oracle \
   metric=regen out=$S/$N/regen_noise0.md
+# The run at the first phase's learning rate:
+# LR=5e-4 STEPS=3000 N=phase2_fill3_lr5 \
+#   W='task_weights={sequence_press:3.5,fill_box:2,drawer:0.3,stack:0.3,handover:0.8}' bash $0
