@@ -21,6 +21,7 @@ from cogwam_rl.algos.exposure import (
     beta_at,
     collection_stats,
     finetune,
+    offline_demos,
     onpolicy_samples,
     rho_for,
     training_views,
@@ -307,6 +308,22 @@ def test_decision_only_exposure_trains_the_decision_head_alone_on_stage_labels(d
     assert changed and all(k.startswith("planner.decision_head.") for k in changed), changed
     row = result["history"][-1]
     assert 0.0 <= row["oracle_agree"] <= 100.0 and row["decision"] == row["total"]
+
+
+def test_demo_tasks_rehearse_tasks_the_rollouts_do_not_visit(pretrained, tmp_path):
+    data = tmp_path / "demos"
+    two = DemosConfig(tasks=[TASK, "drawer"], episodes=2, workers=1, val_fraction=0.5, out=str(data))
+    make_demos(two, progress=False)
+    default = _tiny_run(pretrained, data, tmp_path / "y")
+    assert offline_demos(default, progress=False).tasks == [TASK]  # the rolled-out tasks only
+    cfg = _tiny_run(pretrained, data, tmp_path / "x", demo_tasks=["drawer", TASK])
+    demos = offline_demos(cfg, progress=False)
+    assert demos.tasks == ["drawer", TASK] and set(demos.frame_tasks.tolist()) == {"drawer", TASK}
+    finetune(cfg, progress=False)
+    info = json.loads((tmp_path / "x" / "checkpoint" / "policy.json").read_text())["extra"]["finetune"]
+    assert info["tasks"] == [TASK] and info["demo_tasks"] == ["drawer", TASK]
+    with pytest.raises(ValueError, match=r"unknown algo.demo_tasks \['press'\]; valid tasks: "):
+        finetune(_tiny_run(pretrained, data, tmp_path / "z", demo_tasks=["press"]), progress=False)
 
 
 @pytest.mark.parametrize(

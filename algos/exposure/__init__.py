@@ -3,7 +3,7 @@
 from .config import ExposureAlgo, ExposureConfig
 from .samples import MixedReplay, StageLabels, offline_samples, onpolicy_samples, training_views
 from .schedules import beta_at, rho_for
-from .train import collection_stats, finetune
+from .train import collection_stats, demo_tasks, finetune, offline_demos
 
 __all__ = [
     "ExposureAlgo",
@@ -12,7 +12,9 @@ __all__ = [
     "StageLabels",
     "beta_at",
     "collection_stats",
+    "demo_tasks",
     "finetune",
+    "offline_demos",
     "offline_samples",
     "onpolicy_samples",
     "rho_for",

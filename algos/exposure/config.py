@@ -22,6 +22,9 @@ class ExposureAlgo:
         offline_samples: demonstration decision points loaded into the offline buffer.
         data: demonstration folders; empty = generate ``demo_episodes`` per task (DART noise
             ``demo_noise``) into ``data/`` (reused when complete).
+        demo_tasks: the tasks whose demonstrations fill the offline share of each batch; empty = ``tasks``
+            (the rolled-out ones). Naming more tasks than are rolled out rehearses them while the
+            on-policy share corrects the others (e.g. ``tasks=[sequence_press]`` with all five here).
         beta / beta_end / beta_decay / beta_schedule: DAgger's expert mixing (``schedules.py``).
         rho / rho_lo / rho_hi / rho_schedule: exposure of the action branch to the visited states.
         objective: the imitation loss weights (as pretraining).
@@ -51,6 +54,7 @@ class ExposureAlgo:
     buffer_size: int = 20000
     offline_samples: int = 4096
     data: list[str] = field(default_factory=list)
+    demo_tasks: list[str] = field(default_factory=list)
     demo_episodes: int = 20
     demo_noise: float = 0.1
     beta: float = 0.5

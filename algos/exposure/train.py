@@ -40,6 +40,7 @@ from cogwam_rl.atomic import atomic_dir, write_json_atomic, write_text_atomic
 from cogwam_rl.checkpoint import load_extra, save_checkpoint
 from cogwam_rl.config import to_yaml
 from cogwam_rl.dataset import BatchSpec, DemoDataset
+from cogwam_rl.envs import list_tasks
 from cogwam_rl.envs.demos import check_demo_versions
 from cogwam_rl.envs.torchrl_env import make_torchrl_env, set_beta
 from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
@@ -121,14 +122,20 @@ def collection_stats(data, oracle: tuple[torch.Tensor, torch.Tensor] | None = No
     return out
 
 
+def demo_tasks(cfg: ExposureConfig) -> list[str]:
+    """The tasks whose demonstrations fill the offline share: ``algo.demo_tasks``, else ``tasks``."""
+    return list(cfg.algo.demo_tasks or cfg.tasks)
+
+
 def demo_folders(cfg: ExposureConfig, progress: bool) -> list[Path]:
-    """``algo.data``, or demonstrations of ``tasks`` generated (and reused) as ``pretrain`` does."""
+    """``algo.data``, or demonstrations of :func:`demo_tasks` generated (and reused) as ``pretrain``
+    does."""
     from ..bc.config import PretrainConfig
     from ..bc.train import dataset_folders
 
     pre = PretrainConfig(
         data=list(cfg.algo.data),
-        tasks=list(cfg.tasks),
+        tasks=demo_tasks(cfg),
         variants=[cfg.variant],
         demo_episodes=cfg.algo.demo_episodes,
         demo_noise=cfg.algo.demo_noise,
@@ -136,9 +143,21 @@ def demo_folders(cfg: ExposureConfig, progress: bool) -> list[Path]:
     return dataset_folders(pre, progress)
 
 
+def offline_demos(cfg: ExposureConfig, progress: bool = True) -> DemoDataset:
+    """The training episodes of :func:`demo_tasks` over every demonstration folder (versions checked)."""
+    tasks = demo_tasks(cfg)
+    folders = demo_folders(cfg, progress)
+    for folder in folders:
+        check_demo_versions(folder, tasks)
+    return DemoDataset.concat([DemoDataset(p, "train", tasks=tasks) for p in folders])
+
+
 def _check(cfg: ExposureConfig) -> None:
     a = cfg.algo
     check_common(cfg)
+    unknown = [t for t in a.demo_tasks if t not in list_tasks()]
+    if unknown:
+        raise ValueError(f"unknown algo.demo_tasks {unknown}; valid tasks: {', '.join(list_tasks())}")
     if a.beta_schedule not in BETA_KINDS:
         raise ValueError(f"unknown algo.beta_schedule {a.beta_schedule!r}; valid: {', '.join(BETA_KINDS)}")
     if a.rho_schedule not in RHO_KINDS:
@@ -167,6 +186,7 @@ def _save(out: Path, policy, opt, generator, it: int, last: dict, buffer, cfg: E
     tensors, meta = trainer_state(opt, generator)
     meta.update(iteration=it, last=last, fixed=_fixed(cfg))
     info = {"algo": "exposure", "base": str(cfg.checkpoint), "iteration": it, "tasks": cfg.tasks}
+    info["demo_tasks"] = demo_tasks(cfg)
     save_checkpoint(
         out / "checkpoint",
         policy.model.state_dict(),
@@ -197,10 +217,7 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
     policy = load_policy(cfg.checkpoint, seed=cfg.seed, noise_scale=cfg.noise_scale)
     if not policy.cfg.semantic:
         raise ValueError(f"{cfg.checkpoint} has no Semantic State (semantic=false): nothing to expose")
-    folders = demo_folders(cfg, progress)
-    for folder in folders:
-        check_demo_versions(folder, cfg.tasks)
-    demos = DemoDataset.concat([DemoDataset(p, "train", tasks=list(cfg.tasks)) for p in folders])
+    demos = offline_demos(cfg, progress)
     spec = BatchSpec(horizon=policy.cfg.horizon)
     buffer = MixedReplay(
         offline_samples(demos, a.offline_samples, spec, generator), a.buffer_size, a.online_ratio
@@ -217,6 +234,9 @@ def finetune(cfg: ExposureConfig, progress: bool = True) -> dict:
     print(
         f"[finetune exposure] {cfg.checkpoint} -> {out} ({remaining} iterations x {a.frames_per_batch} steps)"
     )
+    if demos.tasks != sorted(cfg.tasks):
+        rolled, shown = ", ".join(cfg.tasks), ", ".join(demos.tasks)
+        print(f"[finetune exposure] rollouts on {rolled}; demonstrations of {shown}")
     if remaining <= 0:
         return {
             "out": str(out),

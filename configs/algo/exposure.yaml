@@ -14,6 +14,7 @@ online_ratio: 0.5           # on-policy share of each batch
 buffer_size: 20000
 offline_samples: 4096
 data: []                    # demonstration folders; empty = generate demo_episodes per task into data/
+demo_tasks: []              # tasks whose demos fill the offline share; empty = tasks (more = rehearsed)
 demo_episodes: 20
 demo_noise: 0.1
 beta: 0.5                   # DAgger beta (expert executes the chunk with this probability)
