@@ -7,6 +7,8 @@
 # question: does correcting the wrong first arm on-policy teach sequence_press without pulling the others off,
 # as exposure_all.sh's five-task rollouts did (handover 60 -> 0)? Then event on both seed sets against the
 # first phase's no-state model, and the gates on seeds 0-49. One job at a time, the machine to itself.
+# Ran to the seeds 50-99 compare (545.0 s of fine-tuning); the gate evaluations below were stopped for time once
+# sequence_press had come out at 0 / 4, and were not run.
 set -euo pipefail
 D=data/demos-all-std-300-noise0.1-rest0.02-v3          # made in results/suite_tiny_v3_no_state/commands.sh
 S=results/suite_tiny_v3_fill3; N=exposure_press; P=runs/suite_tiny_v3_fill3_$N
