@@ -155,9 +155,10 @@ def offline_demos(cfg: ExposureConfig, progress: bool = True) -> DemoDataset:
 def _check(cfg: ExposureConfig) -> None:
     a = cfg.algo
     check_common(cfg)
-    unknown = [t for t in a.demo_tasks if t not in list_tasks()]
+    valid = list_tasks()
+    unknown = [t for t in a.demo_tasks if t not in valid]
     if unknown:
-        raise ValueError(f"unknown algo.demo_tasks {unknown}; valid tasks: {', '.join(list_tasks())}")
+        raise ValueError(f"unknown algo.demo_tasks {unknown}; valid tasks: {', '.join(valid)}")
     if a.beta_schedule not in BETA_KINDS:
         raise ValueError(f"unknown algo.beta_schedule {a.beta_schedule!r}; valid: {', '.join(BETA_KINDS)}")
     if a.rho_schedule not in RHO_KINDS:
@@ -186,7 +187,7 @@ def _save(out: Path, policy, opt, generator, it: int, last: dict, buffer, cfg: E
     tensors, meta = trainer_state(opt, generator)
     meta.update(iteration=it, last=last, fixed=_fixed(cfg))
     info = {"algo": "exposure", "base": str(cfg.checkpoint), "iteration": it, "tasks": cfg.tasks}
-    info["demo_tasks"] = demo_tasks(cfg)
+    info |= {"demo_tasks": demo_tasks(cfg)}
     save_checkpoint(
         out / "checkpoint",
         policy.model.state_dict(),
