@@ -34,5 +34,6 @@ cogwam-rl compare evals=[$R/${N}_oracle,$R/${N}_event,$R/${N}_sync] names=[oracl
   metric=regen out=$S/$N/regen_noise0.md
 R=$S/select_seed100
 cogwam-rl --no-progress evaluate checkpoint=$P gate=event $E seed=100 out=$R/${N}_event
-cogwam-rl compare evals=[$R/${B}_event,$R/phase2_sem_event,$R/${N}_event] names=[$B,phase2_sem,$N] baseline=$B \
-  out=$S/$N/vs_mix12000_seed100_noise0.md
+# (mix12000 was evaluated there on two tasks only, mix12000_select.sh: the comparison is with phase2_sem)
+cogwam-rl compare evals=[$R/phase2_sem_event,$R/${N}_event] names=[phase2_sem,$N] baseline=phase2_sem \
+  out=$S/$N/vs_phase2_sem_seed100_noise0.md
