@@ -24,14 +24,7 @@ for first in 0 50; do
   cogwam-rl compare evals=[$R/${B}_no_state,$R/${B}_event,$R/phase2_sem_event,$R/${N}_event$X] \
     names=[${B}_no_state,$B,phase2_sem,$N$XN] baseline=${B}_no_state out=$S/$N/vs_own_no_state_seed${first}_noise0.md
 done
-R=$S/eval_noise0_seed0
-for gate in oracle sync; do
-  cogwam-rl --no-progress evaluate checkpoint=$P gate=$gate $E out=$R/${N}_$gate
-done
-cogwam-rl compare evals=[$R/${N}_sync,$R/${N}_event,$R/${N}_oracle] names=[sync,event,oracle] baseline=sync \
-  out=$S/$N/gates_noise0.md
-cogwam-rl compare evals=[$R/${N}_oracle,$R/${N}_event,$R/${N}_sync] names=[oracle,event,sync] baseline=oracle \
-  metric=regen out=$S/$N/regen_noise0.md
+bash $S/gates.sh $P $N
 R=$S/select_seed100
 cogwam-rl --no-progress evaluate checkpoint=$P gate=event $E seed=100 out=$R/${N}_event
 # (mix12000 was evaluated there on two tasks only, mix12000_select.sh: the comparison is with phase2_sem)

@@ -34,11 +34,4 @@ for first in 0 50; do
   cogwam-rl compare evals=[$R/mix12000_event,$R/${N}_event] names=[mix12000,$N] baseline=mix12000 \
     out=$S/$N/vs_phase1_seed${first}_noise0.md
 done
-R=$S/eval_noise0_seed0
-for gate in oracle sync; do
-  cogwam-rl --no-progress evaluate checkpoint=$C gate=$gate $E out=$R/${N}_$gate
-done
-cogwam-rl compare evals=[$R/${N}_sync,$R/${N}_event,$R/${N}_oracle] names=[sync,event,oracle] baseline=sync \
-  out=$S/$N/gates_noise0.md
-cogwam-rl compare evals=[$R/${N}_oracle,$R/${N}_event,$R/${N}_sync] names=[oracle,event,sync] baseline=oracle \
-  metric=regen out=$S/$N/regen_noise0.md
+bash $S/gates.sh $C $N

@@ -37,14 +37,7 @@ for first in 0 50; do
     names=[${N}_no_state,$N,fill3_no_state,fill3] baseline=${N}_no_state \
     out=$S/$N/vs_own_no_state_seed${first}_noise0.md
 done
-R=$S/eval_noise0_seed0
-for gate in oracle sync; do
-  cogwam-rl --no-progress evaluate checkpoint=$C gate=$gate $E out=$R/${N}_$gate
-done
-cogwam-rl compare evals=[$R/${N}_sync,$R/${N}_event,$R/${N}_oracle] names=[sync,event,oracle] baseline=sync \
-  out=$S/$N/gates_noise0.md
-cogwam-rl compare evals=[$R/${N}_oracle,$R/${N}_event,$R/${N}_sync] names=[oracle,event,sync] baseline=oracle \
-  metric=regen out=$S/$N/regen_noise0.md
+bash $S/gates.sh $C $N
 # The run at the first phase's learning rate:
 # LR=5e-4 STEPS=3000 N=phase2_fill3_lr5 \
 #   W='task_weights={sequence_press:3.5,fill_box:2,drawer:0.3,stack:0.3,handover:0.8}' bash $0

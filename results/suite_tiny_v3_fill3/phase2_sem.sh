@@ -26,11 +26,4 @@ for first in 0 50; do
     baseline=${B}_no_state out=$S/$N/vs_own_no_state_seed${first}_noise0.md
   TN=
 done
-R=$S/eval_noise0_seed0
-for gate in oracle sync; do
-  cogwam-rl --no-progress evaluate checkpoint=$P gate=$gate $E out=$R/${N}_$gate
-done
-cogwam-rl compare evals=[$R/${N}_sync,$R/${N}_event,$R/${N}_oracle] names=[sync,event,oracle] baseline=sync \
-  out=$S/$N/gates_noise0.md
-cogwam-rl compare evals=[$R/${N}_oracle,$R/${N}_event,$R/${N}_sync] names=[oracle,event,sync] baseline=oracle \
-  metric=regen out=$S/$N/regen_noise0.md
+bash $S/gates.sh $P $N

@@ -33,11 +33,4 @@ R=$S/select_seed100
 cogwam-rl --no-progress evaluate checkpoint=$P gate=event $E seed=100 out=$R/${M}_event
 cogwam-rl compare evals=[$R/phase2_sem_event,$R/${M}_event] names=[phase2_sem,$M] baseline=phase2_sem \
   out=$S/$M/vs_phase2_sem_seed100_noise0.md
-R=$S/eval_noise0_seed0
-for gate in oracle sync; do
-  cogwam-rl --no-progress evaluate checkpoint=$P gate=$gate $E out=$R/${M}_$gate
-done
-cogwam-rl compare evals=[$R/${M}_sync,$R/${M}_event,$R/${M}_oracle] names=[sync,event,oracle] baseline=sync \
-  out=$S/$M/gates_noise0.md
-cogwam-rl compare evals=[$R/${M}_oracle,$R/${M}_event,$R/${M}_sync] names=[oracle,event,sync] baseline=oracle \
-  metric=regen out=$S/$M/regen_noise0.md
+bash $S/gates.sh $P $M
