@@ -124,6 +124,12 @@ def _evaluate(overrides: list[str], progress: bool) -> None:
     print(f"written: {result['out']} (metrics.json, episodes.csv, metrics.md{media})")
 
 
+def _graft(overrides: list[str], _: bool) -> None:
+    from .graft import GraftConfig, run_graft
+
+    run_graft(compose("graft", overrides, GraftConfig))
+
+
 def _compare(overrides: list[str], _: bool) -> None:
     from cogwam_rl.algos.eval.compare_runs import CompareConfig, compare_evaluations
 
@@ -197,6 +203,9 @@ COMMANDS: dict[str, Command] = {
     ),
     "evaluate": Command("evaluate", "closed-loop evaluation of a checkpoint (SR, delay, ...)", _evaluate),
     "compare": Command("compare", "paired comparison of evaluations over the same seeds", _compare),
+    "graft": Command(
+        "graft", "one checkpoint from two: a run's semantic path on another run's action stream", _graft
+    ),
     "compare-gates": Command(
         "compare_gates", "gate policies side by side: deployment cost, success, frontier plot", _compare_gates
     ),
@@ -294,6 +303,8 @@ def _schemas() -> dict[str, type]:
     from cogwam_rl.envs.expert_eval import ExpertCheckConfig
     from cogwam_rl.envs.gallery import GalleryConfig
 
+    from .graft import GraftConfig
+
     return {
         "envs": EnvsConfig,
         "gallery": GalleryConfig,
@@ -306,6 +317,7 @@ def _schemas() -> dict[str, type]:
         "teacher": TeacherConfig,
         "pretrain": PretrainConfig,
         "compare": CompareConfig,
+        "graft": GraftConfig,
         "evaluate": EvalConfig,
         "validate": ValidateConfig,
         "compare_gates": CompareGatesConfig,

@@ -44,6 +44,7 @@ from cogwam_rl.envs import list_tasks
 from cogwam_rl.envs.demos import check_demo_versions
 from cogwam_rl.envs.torchrl_env import make_torchrl_env, set_beta
 from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
+from cogwam_rl.graft import SEMANTIC_PATH
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 from cogwam_rl.semantic_state import subtask_matches
@@ -58,8 +59,6 @@ from .schedules import BETA_KINDS, RHO_KINDS, beta_at, rho_for
 TRAINER = "exposure_trainer"
 TRAIN_KINDS = ("all", "semantic", "decision")
 LABEL_KINDS = ("state", "stage")
-SEMANTIC_PATH = ("sem_encoder.", "sem_planner.")
-"""The parameter prefixes ``algo.train=semantic`` trains (a ``separate_semantic`` model's semantic path)."""
 
 
 def _check_train(train: str) -> None:
