@@ -28,6 +28,38 @@ from .checkpoint import load_checkpoint, resolve, save_checkpoint
 SEMANTIC_PATH = ("sem_encoder.", "sem_planner.")
 
 
+def _needs_separate(model, option: str) -> None:
+    if not model.cfg.separate_semantic:
+        raise ValueError(
+            f"{option} needs a model with separate_semantic=true (in a shared-planner model the semantic "
+            "path is the action path too)"
+        )
+
+
+def freeze_all_but_semantic_path(model, option: str) -> None:
+    """Leaves only the semantic path (:data:`SEMANTIC_PATH`) of ``model`` trainable (``requires_grad``).
+
+    Raises:
+        ValueError: ``model`` is not ``separate_semantic`` (its semantic path is the action path too),
+            naming ``option``, the setting that asked for it.
+    """
+    _needs_separate(model, option)
+    for name, p in model.named_parameters():
+        p.requires_grad_(name.startswith(SEMANTIC_PATH))
+
+
+def freeze_semantic_path(model, option: str) -> None:
+    """Freezes the semantic path of ``model``, leaving the rest as it was (the frozen teacher stays frozen).
+
+    Raises:
+        ValueError: as :func:`freeze_all_but_semantic_path`.
+    """
+    _needs_separate(model, option)
+    for name, p in model.named_parameters():
+        if name.startswith(SEMANTIC_PATH):
+            p.requires_grad_(False)
+
+
 @dataclass
 class GraftConfig:
     """Attributes:

@@ -48,6 +48,7 @@ logger: csv              # csv | tensorboard | wandb | "" (none)
 out: ""                  # default runs/<name>
 resume: false
 init: ""                 # a run or checkpoint whose weights start this run (fresh optimiser and schedule)
+train: all               # all | semantic | action: one path of a separate_semantic model alone, the other frozen
 seed: 0
 threads: 0
 device: cpu              # cpu | cuda | cuda:<i> | mps (random draws stay on the CPU: same run on any device)

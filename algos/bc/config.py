@@ -77,6 +77,15 @@ class PretrainConfig:
         run, with a fresh optimiser, schedule and step count: a second training phase with another
         recipe (task weights, learning rates, rho). ``model`` must equal the checkpoint's and the data
         must have its vocabulary; ``""``: a fresh initialisation. A resumed run keeps its own weights.
+    train: ``all`` (the joint objective) or ``semantic``: the semantic path only (``sem_encoder`` +
+        ``sem_planner`` of a ``separate_semantic`` model) on the semantic batch and ``lambda_sem L_sem``,
+        with no physical batch and no scheduled sampling; the action stream keeps the weights it starts
+        with (``init=``, or a fresh draw) and its optimiser state holds nothing. A step costs about a fifth
+        of a joint one (``tiny``, 2 CPU threads: 0.047 against 0.246 s); ``cogwam-rl graft`` then puts the
+        planner beside any run's action stream.
+        ``action``: the rest only (the physical batch, ``L_action + lambda_world L_world``), the semantic
+        path frozen (``separate_semantic``): scheduled sampling conditions on its predictions as it is
+        (0.215 s a step at rho 0 against the joint 0.246 s, no semantic batch).
     seed: initialisation, batch and noise seed.
     threads: torch threads (0 = torch's default).
     device: where the model trains (``cpu``, ``cuda``, ``cuda:<i>``, ``mps``); the batches and every random
@@ -109,6 +118,7 @@ class PretrainConfig:
     out: str = ""
     resume: bool = False
     init: str = ""
+    train: str = "all"
     seed: int = 0
     threads: int = 0
     device: str = "cpu"

@@ -32,13 +32,14 @@ from cogwam_rl.checkpoint import load_extra, save_checkpoint
 from cogwam_rl.config import to_yaml
 from cogwam_rl.dataset import BatchSpec, DemoDataset
 from cogwam_rl.device import module_device, resolve_device
+from cogwam_rl.graft import freeze_all_but_semantic_path, freeze_semantic_path
 from cogwam_rl.model_config import ModelConfig
 from cogwam_rl.policy import CogWAMModel
 from cogwam_rl.spec import PolicySpec
 
 from ..runlog import History, log_row, make_logger, progress_bar, restore_trainer, trainer_state
 from .config import PretrainConfig
-from .objective import total_loss, trim_padding
+from .objective import physical_losses, semantic_losses, total_loss, trim_padding
 from .plots import plot_training
 from .sampling import MODES, condition_on_predictions
 from .schedule import check_points, lr_factor, rho_at
@@ -46,6 +47,7 @@ from .validate import validate
 
 TRAINER = "trainer"  # trainer.safetensors / trainer.json inside checkpoints/step_<N>
 GROUPS = ("planner", "queries", "world_action")
+TRAIN_KINDS = ("all", "semantic", "action")  # cfg.train: the joint objective, or one path alone
 
 
 # -- data --------------------------------------------------------------------------------------------
@@ -230,10 +232,10 @@ def check_same_config(folder: Path, cfg: PretrainConfig) -> None:
 def _check_resumable(saved: dict, cfg: PretrainConfig, folder: Path) -> None:
     now = asdict(cfg)
     fixed = ("model", "data", "tasks", "task_weights", "task_weights_semantic", "batch_size")
-    fixed += ("semantic_counts", "steps", "seed", "objective", "rho", "init")
+    fixed += ("semantic_counts", "steps", "seed", "objective", "rho", "init", "train")
     if isinstance(saved.get("model"), dict):  # a model field the run predates counts as its default
         saved = {**saved, "model": {**asdict(ModelConfig()), **saved["model"]}}
-    saved = {"task_weights": {}, "task_weights_semantic": True, "init": "", **saved}  # before these options
+    saved = {"task_weights": {}, "task_weights_semantic": True, "init": "", "train": "all", **saved}  # older
     now = {k: json.loads(json.dumps(now[k])) for k in fixed}  # as stored (tuples become lists)
     detail = _differences(saved, now, fixed)
     if detail:
@@ -271,6 +273,10 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
     if cfg.init and not (cfg.resume and existing):  # a resumed run carries its own weights
         folder = init_weights(model, cfg.init, train_ds.tokenizer)
         print(f"pretrain: weights from {folder} (fresh optimiser and schedule)")
+    if cfg.train == "semantic":
+        freeze_all_but_semantic_path(model, "train=semantic")
+    elif cfg.train == "action":
+        freeze_semantic_path(model, "train=action")
     model = model.to(device)
     opt = make_optimizer(model, cfg)
     g = torch.Generator().manual_seed(cfg.seed)
@@ -370,14 +376,24 @@ def train_step(
     # batches: physical frames + boundary-aware semantic points (drawn on the CPU, then moved)
     lr = set_lr(opt, cfg, step)
     device = module_device(model)
+    if cfg.train == "semantic":
+        return _semantic_step(model, opt, data, spec, cfg, step, generator) | {"lr": lr}
     physical = data.physical_batch(cfg.batch_size, spec, generator=generator)
-    semantic = trim_padding(data.semantic_batch(spec, generator=generator)).to(device)
+    semantic = None
+    if cfg.train == "all":  # train=action: the frozen semantic path needs no semantic batch
+        semantic = trim_padding(data.semantic_batch(spec, generator=generator)).to(device)
     # scheduled sampling: a share rho_k conditioned on the planner's own state
     rho = rho_at(step / cfg.steps, cfg.rho) if model.cfg.semantic else 0.0
     ss = condition_on_predictions(model, data, physical, rho, generator, cfg.ss_mode)
     physical = trim_padding(physical).to(device)
     # update
-    loss, parts = total_loss(model, physical, semantic, cfg.objective, generator)
+    if semantic is None:
+        phys = physical_losses(model, physical, generator)
+        loss = phys["action"] + cfg.objective.lambda_world * phys["world"]
+        parts = {k: float(v.detach()) for k, v in phys.items()}
+        parts.update(decision=float("nan"), generation=float("nan"), total=float(loss.detach()))
+    else:
+        loss, parts = total_loss(model, physical, semantic, cfg.objective, generator)
     opt.zero_grad(set_to_none=True)
     loss.backward()
     grad_norm = float(nn.utils.clip_grad_norm_(model.parameters(), cfg.optim.clip_norm))
@@ -385,11 +401,36 @@ def train_step(
     return {"step": step + 1, **parts, "grad_norm": grad_norm, "lr": lr, "rho": rho, **ss}
 
 
+def _semantic_step(model, opt, data, spec, cfg: PretrainConfig, step: int, generator) -> dict[str, float]:
+    """``train=semantic``: the semantic batch and ``lambda_sem L_sem`` only (the action stream frozen)."""
+    semantic = trim_padding(data.semantic_batch(spec, generator=generator)).to(module_device(model))
+    sem = semantic_losses(model, semantic, cfg.objective, generator)
+    loss = cfg.objective.lambda_sem * (sem["decision"] + sem["generation"])
+    opt.zero_grad(set_to_none=True)
+    loss.backward()
+    trained = [p for p in model.parameters() if p.requires_grad]
+    grad_norm = float(nn.utils.clip_grad_norm_(trained, cfg.optim.clip_norm))
+    opt.step()
+    parts = {k: float(v.detach()) for k, v in sem.items()}
+    nan = float("nan")  # no physical batch: the action and world losses are not measured
+    return {
+        "step": step + 1,
+        "action": nan,
+        "world": nan,
+        **parts,
+        "total": float(loss.detach()),
+        "grad_norm": grad_norm,
+        "rho": 0.0,
+    }
+
+
 def _check_config(cfg: PretrainConfig) -> None:
     if cfg.steps < 1 or cfg.batch_size < 1:
         raise ValueError(f"steps and batch_size must be >= 1, got {cfg.steps} and {cfg.batch_size}")
     if len(cfg.semantic_counts) != 3 or min(cfg.semantic_counts) < 0:
         raise ValueError(f"semantic_counts must be 3 counts >= 0, got {cfg.semantic_counts}")
+    if cfg.train not in TRAIN_KINDS:
+        raise ValueError(f"unknown train {cfg.train!r}; valid: {', '.join(TRAIN_KINDS)}")
     if cfg.ss_mode not in MODES:
         raise ValueError(f"unknown ss_mode {cfg.ss_mode!r}; valid: {', '.join(MODES)}")
     if cfg.checkpoint_every < 1 or cfg.log_every < 1:

@@ -44,7 +44,7 @@ from cogwam_rl.envs import list_tasks
 from cogwam_rl.envs.demos import check_demo_versions
 from cogwam_rl.envs.torchrl_env import make_torchrl_env, set_beta
 from cogwam_rl.envs.torchrl_env import policy_env_kwargs as env_kwargs
-from cogwam_rl.graft import SEMANTIC_PATH
+from cogwam_rl.graft import freeze_all_but_semantic_path
 from cogwam_rl.policy import load_policy
 from cogwam_rl.seeds import seed_for
 from cogwam_rl.semantic_state import subtask_matches
@@ -68,18 +68,12 @@ def _check_train(train: str) -> None:
 
 def trained_parameters(model, train: str) -> list[torch.nn.Parameter]:
     """The parameters ``algo.train`` names: ``all`` = every trainable parameter but the frozen teacher's,
-    ``semantic`` = :data:`SEMANTIC_PATH` (``separate_semantic`` models only: otherwise the semantic path is
-    the action path too), ``decision`` = the decision head of the planner the gate reads (any model: the
-    head feeds nothing else); ``requires_grad`` is switched off elsewhere."""
+    ``semantic`` = :data:`cogwam_rl.graft.SEMANTIC_PATH` (``separate_semantic`` models only: otherwise the
+    semantic path is the action path too), ``decision`` = the decision head of the planner the gate reads
+    (any model: the head feeds nothing else); ``requires_grad`` is switched off elsewhere."""
     _check_train(train)
     if train == "semantic":
-        if not model.cfg.separate_semantic:
-            raise ValueError(
-                "algo.train=semantic needs a model with separate_semantic=true (in a shared-planner model "
-                "the semantic path is the action path too)"
-            )
-        for name, p in model.named_parameters():
-            p.requires_grad_(name.startswith(SEMANTIC_PATH))
+        freeze_all_but_semantic_path(model, "algo.train=semantic")
     elif train == "decision":
         head = {id(p) for p in model.semantic_planner.decision_head.parameters()}
         for p in model.parameters():
