@@ -269,7 +269,7 @@ def test_train_semantic_moves_the_semantic_path_only_and_its_loss_falls(folder, 
     assert moved and all(k.startswith(("sem_encoder.", "sem_planner.")) for k in moved)
     assert any(k.startswith("sem_planner.decision_head.") for k in moved)
     rows = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
-    assert math.isnan(rows[0]["action"]) and rows[-1]["rho"] == 0.0 and "ss_share" not in rows[-1]
+    assert "action" not in rows[0] and rows[-1]["rho"] == 0.0 and "ss_share" not in rows[-1]
     first, last = rows[0], rows[-1]
     assert last["generation"] < first["generation"] and last["decision"] < first["decision"]
     with pytest.raises(ValueError, match="train=semantic needs a model with separate_semantic=true"):
@@ -298,7 +298,7 @@ def test_train_action_leaves_the_semantic_path_and_samples_from_it(folder, tmp_p
     assert moved and not any(k.startswith(("sem_encoder.", "sem_planner.", "teacher.")) for k in moved)
     assert any(k.startswith("mot.") for k in moved) and any(k.startswith("planner.") for k in moved)
     rows = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
-    assert math.isnan(rows[0]["decision"]) and all(r["ss_share"] > 0 for r in rows)
+    assert "decision" not in rows[0] and all(r["ss_share"] > 0 for r in rows)
     assert rows[-1]["action"] < rows[0]["action"]
     with pytest.raises(ValueError, match="train=action needs a model with separate_semantic=true"):
         train(_cfg(folder, tmp_path / "shared", steps=2, train="action"), progress=False)

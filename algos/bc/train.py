@@ -338,7 +338,8 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
             print(f"pretrain: step {done}/{cfg.steps} " + " ".join(f"{k}={v:.4g}" for k, v in shown.items()))
         if bar is not None:
             bar.update(1)
-            bar.set_postfix(loss=f"{row['total']:.3f}", act=f"{row['action']:.3f}", rho=f"{row['rho']:.2f}")
+            name, part = ("act", row["action"]) if "action" in row else ("gen", row["generation"])
+            bar.set_postfix({"loss": f"{row['total']:.3f}", name: f"{part:.3f}", "rho": f"{row['rho']:.2f}"})
     if bar is not None:
         bar.close()
     summary = {
@@ -390,8 +391,8 @@ def train_step(
     if semantic is None:
         phys = physical_losses(model, physical, generator)
         loss = phys["action"] + cfg.objective.lambda_world * phys["world"]
-        parts = {k: float(v.detach()) for k, v in phys.items()}
-        parts.update(decision=float("nan"), generation=float("nan"), total=float(loss.detach()))
+        parts = {k: float(v.detach()) for k, v in phys.items()}  # no semantic batch: no L_sem
+        parts["total"] = float(loss.detach())
     else:
         loss, parts = total_loss(model, physical, semantic, cfg.objective, generator)
     opt.zero_grad(set_to_none=True)
@@ -411,12 +412,9 @@ def _semantic_step(model, opt, data, spec, cfg: PretrainConfig, step: int, gener
     trained = [p for p in model.parameters() if p.requires_grad]
     grad_norm = float(nn.utils.clip_grad_norm_(trained, cfg.optim.clip_norm))
     opt.step()
-    parts = {k: float(v.detach()) for k, v in sem.items()}
-    nan = float("nan")  # no physical batch: the action and world losses are not measured
+    parts = {k: float(v.detach()) for k, v in sem.items()}  # no physical batch: no action or world loss
     return {
         "step": step + 1,
-        "action": nan,
-        "world": nan,
         **parts,
         "total": float(loss.detach()),
         "grad_norm": grad_norm,
