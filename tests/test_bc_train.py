@@ -276,6 +276,8 @@ def test_train_semantic_moves_the_semantic_path_only_and_its_loss_falls(folder, 
         train(_cfg(folder, tmp_path / "shared", steps=2, train="semantic"), progress=False)
     with pytest.raises(ValueError, match="unknown train 'world'; valid: all, semantic, action"):
         train(_cfg(folder, tmp_path / "bad", steps=2, train="world"), progress=False)
+    with pytest.raises(ValueError, match="task_weights_semantic=false leaves the weights unused"):
+        train(replace(cfg, task_weights={"drawer": 2.0}, task_weights_semantic=False), progress=False)
     with pytest.raises(ValueError, match="train: checkpoint 'semantic' vs now 'all'"):
         train(replace(cfg, init=str(start / "checkpoint"), train="all", resume=True), progress=False)
 

@@ -310,6 +310,11 @@ def train(cfg: PretrainConfig, progress: bool = True) -> dict:
             f"pretrain: task weights {cfg.task_weights}: physical batch shares "
             + ", ".join(f"{t} {v:.2f}" for t, v in shares.items())
             + ("" if cfg.task_weights_semantic else "; the semantic batch uniform over frames")
+            + (
+                "; train=semantic draws no physical batch, the weights act on the semantic one"
+                if cfg.train == "semantic"
+                else ""
+            )
         )
     n_params = model.num_parameters()
     print(
@@ -429,6 +434,10 @@ def _check_config(cfg: PretrainConfig) -> None:
         raise ValueError(f"semantic_counts must be 3 counts >= 0, got {cfg.semantic_counts}")
     if cfg.train not in TRAIN_KINDS:
         raise ValueError(f"unknown train {cfg.train!r}; valid: {', '.join(TRAIN_KINDS)}")
+    if cfg.train == "semantic" and cfg.task_weights and not cfg.task_weights_semantic:
+        raise ValueError(
+            "train=semantic draws no physical batch: task_weights_semantic=false leaves the weights unused"
+        )
     if cfg.ss_mode not in MODES:
         raise ValueError(f"unknown ss_mode {cfg.ss_mode!r}; valid: {', '.join(MODES)}")
     if cfg.checkpoint_every < 1 or cfg.log_every < 1:
