@@ -249,26 +249,33 @@ def test_a_short_run_with_a_separate_semantic_path_samples_from_it(folder, tmp_p
     assert not any(p.requires_grad for p in policy.model.planner.parameters())
 
 
-def test_train_semantic_moves_the_semantic_path_only_and_its_loss_falls(folder, tmp_path):
+def _one_path_run(folder, tmp_path, train_kind: str):
+    """A 2-step separate_semantic run, then a 30-step ``train=train_kind`` run from it (lr 2e-3, no
+    validation): ``(cfg, weights before, weights after, summary, log rows)``."""
     model = replace(load_model_config("tiny"), separate_semantic=True)
     start = tmp_path / "start"
     train(_cfg(folder, start, steps=2, model=model, rho=[]), progress=False)
-    before = load_file(str(start / "checkpoint" / "model.safetensors"))
-    out = tmp_path / "sem"
-    cfg = _cfg(folder, out, steps=30, log_every=5, checkpoint_every=30, model=model, train="semantic")
+    out = tmp_path / train_kind
+    cfg = _cfg(folder, out, steps=30, log_every=5, checkpoint_every=30, model=model, train=train_kind)
     cfg.val.every = 0
     cfg.optim.warmup_steps = 3
-    cfg.optim.lr_planner = 2e-3
-    summary = train(replace(cfg, init=str(start / "checkpoint")), progress=False)
+    cfg.optim.lr_planner = cfg.optim.lr_queries = cfg.optim.lr_world_action = 2e-3
+    cfg = replace(cfg, init=str(start / "checkpoint"), rho=[[0.0, 0.5]])
+    summary = train(cfg, progress=False)
+    before, after = (load_file(str(run / "checkpoint" / "model.safetensors")) for run in (start, out))
+    rows = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
+    return cfg, before, after, summary, rows
+
+
+def test_train_semantic_moves_the_semantic_path_only_and_its_loss_falls(folder, tmp_path):
+    cfg, before, after, summary, rows = _one_path_run(folder, tmp_path, "semantic")
     assert (
         summary["parameters"]["trainable"]
         == summary["parameters"]["sem_encoder"] + summary["parameters"]["sem_planner"]
     )
-    after = load_file(str(out / "checkpoint" / "model.safetensors"))
     moved = {k for k in after if not torch.equal(after[k], before[k])}
     assert moved and all(k.startswith(("sem_encoder.", "sem_planner.")) for k in moved)
     assert any(k.startswith("sem_planner.decision_head.") for k in moved)
-    rows = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
     assert "action" not in rows[0] and rows[-1]["rho"] == 0.0 and "ss_share" not in rows[-1]
     first, last = rows[0], rows[-1]
     assert last["generation"] < first["generation"] and last["decision"] < first["decision"]
@@ -279,27 +286,16 @@ def test_train_semantic_moves_the_semantic_path_only_and_its_loss_falls(folder, 
     with pytest.raises(ValueError, match="task_weights_semantic=false leaves the weights unused"):
         train(replace(cfg, task_weights={"drawer": 2.0}, task_weights_semantic=False), progress=False)
     with pytest.raises(ValueError, match="train: checkpoint 'semantic' vs now 'all'"):
-        train(replace(cfg, init=str(start / "checkpoint"), train="all", resume=True), progress=False)
+        train(replace(cfg, train="all", resume=True), progress=False)
 
 
 def test_train_action_leaves_the_semantic_path_and_samples_from_it(folder, tmp_path):
-    model = replace(load_model_config("tiny"), separate_semantic=True)
-    start = tmp_path / "start"
-    train(_cfg(folder, start, steps=2, model=model, rho=[]), progress=False)
-    before = load_file(str(start / "checkpoint" / "model.safetensors"))
-    out = tmp_path / "act"
-    cfg = _cfg(folder, out, steps=30, log_every=5, checkpoint_every=30, model=model, train="action")
-    cfg.val.every = 0
-    cfg.optim.warmup_steps = 3
-    cfg.optim.lr_planner = cfg.optim.lr_queries = cfg.optim.lr_world_action = 2e-3
-    summary = train(replace(cfg, init=str(start / "checkpoint"), rho=[[0.0, 0.5]]), progress=False)
+    _, before, after, summary, rows = _one_path_run(folder, tmp_path, "action")
     p = summary["parameters"]
     assert p["trainable"] == p["encoder"] + p["planner"] + p["mot"]  # the teacher stays frozen
-    after = load_file(str(out / "checkpoint" / "model.safetensors"))
     moved = {k for k in after if not torch.equal(after[k], before[k])}
     assert moved and not any(k.startswith(("sem_encoder.", "sem_planner.", "teacher.")) for k in moved)
     assert any(k.startswith("mot.") for k in moved) and any(k.startswith("planner.") for k in moved)
-    rows = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
     assert "decision" not in rows[0] and all(r["ss_share"] > 0 for r in rows)
     assert rows[-1]["action"] < rows[0]["action"]
     with pytest.raises(ValueError, match="train=action needs a model with separate_semantic=true"):
