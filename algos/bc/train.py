@@ -400,11 +400,17 @@ def train_step(
         parts["total"] = float(loss.detach())
     else:
         loss, parts = total_loss(model, physical, semantic, cfg.objective, generator)
+    grad_norm = _update(model, opt, loss, cfg)
+    return {"step": step + 1, **parts, "grad_norm": grad_norm, "lr": lr, "rho": rho, **ss}
+
+
+def _update(model: CogWAMModel, opt: torch.optim.Optimizer, loss: torch.Tensor, cfg: PretrainConfig) -> float:
+    """Backward, global-norm clipping (frozen parameters hold no gradient) and the AdamW step; the norm."""
     opt.zero_grad(set_to_none=True)
     loss.backward()
     grad_norm = float(nn.utils.clip_grad_norm_(model.parameters(), cfg.optim.clip_norm))
     opt.step()
-    return {"step": step + 1, **parts, "grad_norm": grad_norm, "lr": lr, "rho": rho, **ss}
+    return grad_norm
 
 
 def _semantic_step(model, opt, data, spec, cfg: PretrainConfig, step: int, generator) -> dict[str, float]:
@@ -412,19 +418,9 @@ def _semantic_step(model, opt, data, spec, cfg: PretrainConfig, step: int, gener
     semantic = trim_padding(data.semantic_batch(spec, generator=generator)).to(module_device(model))
     sem = semantic_losses(model, semantic, cfg.objective, generator)
     loss = cfg.objective.lambda_sem * (sem["decision"] + sem["generation"])
-    opt.zero_grad(set_to_none=True)
-    loss.backward()
-    trained = [p for p in model.parameters() if p.requires_grad]
-    grad_norm = float(nn.utils.clip_grad_norm_(trained, cfg.optim.clip_norm))
-    opt.step()
+    grad_norm = _update(model, opt, loss, cfg)
     parts = {k: float(v.detach()) for k, v in sem.items()}  # no physical batch: no action or world loss
-    return {
-        "step": step + 1,
-        **parts,
-        "total": float(loss.detach()),
-        "grad_norm": grad_norm,
-        "rho": 0.0,
-    }
+    return {"step": step + 1, **parts, "total": float(loss.detach()), "grad_norm": grad_norm, "rho": 0.0}
 
 
 def _check_config(cfg: PretrainConfig) -> None:
